@@ -1,0 +1,351 @@
+//! Finite-element models of the bridge and of the track over it.
+//!
+//! * [`beam`]: the Hermite Euler–Bernoulli element.
+//! * [`band`]: symmetric banded storage and LDLᵀ.
+//! * [`BeamMesh`]: nodes and degree-of-freedom numbers of one beam.
+//! * [`Structure`]: the assembled deck (and, with a track class, the rail beam over approach –
+//!   span – approach on its viscoelastic foundation), with M, C and K banded.
+//! * [`modes`]: natural frequencies and mode shapes of the bare span.
+
+pub mod band;
+pub mod beam;
+pub mod modes;
+
+use serde::Serialize;
+
+use self::band::SymBand;
+use crate::error::{Error, Result};
+use crate::model::{Bridge, TrackClass};
+
+/// Nodes of one beam and the global numbers of their `[w, θ]` degrees of freedom
+/// (`None` where a support removes it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamMesh {
+    /// Node coordinates along the track, m, strictly increasing.
+    pub x_m: Vec<f64>,
+    /// Global DOF numbers `[w, θ]` of each node.
+    pub dofs: Vec<[Option<usize>; 2]>,
+}
+
+impl BeamMesh {
+    /// Number of elements.
+    #[must_use]
+    pub fn n_elements(&self) -> usize {
+        self.x_m.len() - 1
+    }
+
+    /// Global DOFs `[w₁, θ₁, w₂, θ₂]` of element `e`.
+    #[must_use]
+    pub fn element_dofs(&self, e: usize) -> [Option<usize>; 4] {
+        let (a, b) = (self.dofs[e], self.dofs[e + 1]);
+        [a[0], a[1], b[0], b[1]]
+    }
+
+    /// Length of element `e`, m.
+    #[must_use]
+    pub fn element_length(&self, e: usize) -> f64 {
+        self.x_m[e + 1] - self.x_m[e]
+    }
+
+    /// First and last node coordinate, m.
+    #[must_use]
+    pub fn extent(&self) -> (f64, f64) {
+        (self.x_m[0], self.x_m[self.x_m.len() - 1])
+    }
+
+    /// The element containing `x` and the local coordinate `ξ ∈ [0, 1]`, or `None` outside
+    /// the beam.
+    #[must_use]
+    pub fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        let (x0, x1) = self.extent();
+        if !(x >= x0 && x <= x1) {
+            return None;
+        }
+        // partition_point: first node with x_m > x; the element starts one before it.
+        let p = self.x_m.partition_point(|&xn| xn <= x);
+        let e = p.saturating_sub(1).min(self.n_elements() - 1);
+        let xi = (x - self.x_m[e]) / self.element_length(e);
+        Some((e, xi.clamp(0.0, 1.0)))
+    }
+
+    /// Element values of a global vector (constrained DOFs read as zero).
+    #[must_use]
+    pub fn gather(&self, e: usize, u: &[f64]) -> [f64; 4] {
+        self.element_dofs(e).map(|d| d.map_or(0.0, |i| u[i]))
+    }
+
+    /// Interpolated field value of global vector `u` at `x` (zero outside the beam).
+    #[must_use]
+    pub fn value_at(&self, x: f64, u: &[f64]) -> f64 {
+        match self.locate(x) {
+            Some((e, xi)) => beam::Shape::at(xi, self.element_length(e)).value(&self.gather(e, u)),
+            None => 0.0,
+        }
+    }
+}
+
+/// Uniform node coordinates from `x0` to `x1` with element length as close to `target` as
+/// an integer count allows (at least `min_elements`).
+#[must_use]
+pub fn uniform_nodes(x0: f64, x1: f64, target: f64, min_elements: usize) -> Vec<f64> {
+    let len = x1 - x0;
+    let n = ((len / target).round() as usize).max(min_elements).max(1);
+    (0..=n)
+        .map(|i| {
+            if i == n {
+                x1
+            } else {
+                x0 + len * i as f64 / n as f64
+            }
+        })
+        .collect()
+}
+
+/// Rayleigh damping coefficients `C = α·M + β·K` (seed Eq. 8–9).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Rayleigh {
+    /// Mass-proportional coefficient α, 1/s.
+    pub alpha_per_s: f64,
+    /// Stiffness-proportional coefficient β, s.
+    pub beta_s: f64,
+}
+
+impl Rayleigh {
+    /// Coefficients giving damping ratio `zeta` at circular frequencies `w1` and `w2`
+    /// (seed Eq. 9: α = 2ζω₁ω₂/(ω₁+ω₂), β = 2ζ/(ω₁+ω₂)).
+    #[must_use]
+    pub fn fit(zeta: f64, w1: f64, w2: f64) -> Self {
+        Self {
+            alpha_per_s: 2.0 * zeta * w1 * w2 / (w1 + w2),
+            beta_s: 2.0 * zeta / (w1 + w2),
+        }
+    }
+
+    /// Damping ratio this Rayleigh pair gives at circular frequency `w`.
+    #[must_use]
+    pub fn ratio_at(&self, w: f64) -> f64 {
+        0.5 * (self.alpha_per_s / w + self.beta_s * w)
+    }
+}
+
+/// The assembled structure: deck beam, optional rail beam, banded M, C, K.
+#[derive(Debug, Clone)]
+pub struct Structure {
+    /// Number of free degrees of freedom.
+    pub n_dof: usize,
+    /// Mass matrix, kg (and kg·m for rotations).
+    pub mass: SymBand,
+    /// Damping matrix.
+    pub damping: SymBand,
+    /// Stiffness matrix.
+    pub stiffness: SymBand,
+    /// The bridge deck, simply supported at `x = 0` and `x = span_m`.
+    pub deck: BeamMesh,
+    /// The rail beam over approach – span – approach, if a track is modelled.
+    pub rail: Option<BeamMesh>,
+    /// Span, m.
+    pub span_m: f64,
+    /// Rayleigh damping of the deck (fitted to the bare span's modes 1 and 2).
+    pub rayleigh: Rayleigh,
+    /// First natural frequency of the bare span, Hz.
+    pub f1_hz: f64,
+}
+
+impl Structure {
+    /// The beam the axles run on: the rail if modelled, else the deck.
+    #[must_use]
+    pub fn running_beam(&self) -> &BeamMesh {
+        self.rail.as_ref().unwrap_or(&self.deck)
+    }
+
+    /// Builds the bare simply supported span (`track = "none"`).
+    ///
+    /// # Errors
+    /// If the modal analysis needed for Rayleigh damping fails.
+    pub fn bridge_only(bridge: &Bridge) -> Result<Self> {
+        Self::build(bridge, None, 0.0)
+    }
+
+    /// Builds deck plus rail on its foundation; the rail extends `approach_m` beyond each
+    /// bearing, where its foundation rests on rigid ground; on the span the foundation ties it
+    /// to the deck. The far rail ends are pinned (w = 0), so that an axle coming from rigid
+    /// ground meets the modelled rail without a step.
+    ///
+    /// # Errors
+    /// If the modal analysis needed for Rayleigh damping fails.
+    pub fn with_track(bridge: &Bridge, track: &TrackClass, approach_m: f64) -> Result<Self> {
+        Self::build(bridge, Some(track), approach_m)
+    }
+
+    fn build(bridge: &Bridge, track: Option<&TrackClass>, approach_m: f64) -> Result<Self> {
+        let l = bridge.span_m;
+        let h = bridge.element_length_m;
+        let deck_x = uniform_nodes(0.0, l, h, 2);
+        // Station list: (x, has rail, deck node index).
+        let mut stations: Vec<(f64, bool, Option<usize>)> = Vec::new();
+        if track.is_some() {
+            let left = uniform_nodes(-approach_m, 0.0, h, 1);
+            let right = uniform_nodes(l, l + approach_m, h, 1);
+            stations.extend(left[..left.len() - 1].iter().map(|&x| (x, true, None)));
+            stations.extend(deck_x.iter().enumerate().map(|(i, &x)| (x, true, Some(i))));
+            stations.extend(right[1..].iter().map(|&x| (x, true, None)));
+        } else {
+            stations.extend(deck_x.iter().enumerate().map(|(i, &x)| (x, false, Some(i))));
+        }
+        let n_st = stations.len();
+        let mut next = 0usize;
+        let mut take = |free: bool| {
+            if free {
+                next += 1;
+                Some(next - 1)
+            } else {
+                None
+            }
+        };
+        let mut rail_dofs = Vec::new();
+        let mut deck_dofs = vec![[None, None]; deck_x.len()];
+        for (s, &(_, has_rail, deck)) in stations.iter().enumerate() {
+            if has_rail {
+                let pinned = s == 0 || s == n_st - 1;
+                rail_dofs.push([take(!pinned), take(true)]);
+            }
+            if let Some(i) = deck {
+                let support = i == 0 || i == deck_x.len() - 1;
+                deck_dofs[i] = [take(!support), take(true)];
+            }
+        }
+        let n = next;
+        let deck = BeamMesh {
+            x_m: deck_x,
+            dofs: deck_dofs,
+        };
+        let rail = track.map(|_| BeamMesh {
+            x_m: stations.iter().map(|s| s.0).collect(),
+            dofs: rail_dofs,
+        });
+
+        // Half-bandwidth: the largest DOF distance inside any element or rail–deck pair.
+        let mut bw = 0usize;
+        let mut widen = |d: &[Option<usize>]| {
+            let v: Vec<usize> = d.iter().flatten().copied().collect();
+            if let (Some(lo), Some(hi)) = (v.iter().min(), v.iter().max()) {
+                bw = bw.max(hi - lo);
+            }
+        };
+        for e in 0..deck.n_elements() {
+            widen(&deck.element_dofs(e));
+        }
+        if let Some(r) = &rail {
+            for e in 0..r.n_elements() {
+                widen(&r.element_dofs(e));
+            }
+            let offset = rail_offset(r);
+            for e in 0..deck.n_elements() {
+                let mut d = deck.element_dofs(e).to_vec();
+                d.extend(r.element_dofs(e + offset));
+                widen(&d);
+            }
+        }
+
+        // Bare-span modes fix the Rayleigh coefficients (seed Eq. 9, modes 1 and 2).
+        let bare = modes::bridge_modes(bridge, 2)?;
+        let w1 = 2.0 * std::f64::consts::PI * bare.frequencies_hz[0];
+        let w2 = 2.0 * std::f64::consts::PI * bare.frequencies_hz[1];
+        let rayleigh = Rayleigh::fit(bridge.damping_ratio, w1, w2);
+
+        let mut mass = SymBand::zeros(n, bw);
+        let mut stiffness = SymBand::zeros(n, bw);
+        let mut damping = SymBand::zeros(n, bw);
+        let ei = bridge.flexural_rigidity_n_m2();
+        let mu = bridge.mass_per_length_kg_per_m;
+        for e in 0..deck.n_elements() {
+            let le = deck.element_length(e);
+            let d = deck.element_dofs(e);
+            let ke = beam::stiffness(ei, le);
+            let me = beam::consistent(mu, le);
+            stiffness.add_element(&d, &ke);
+            mass.add_element(&d, &me);
+            let ce = combine(rayleigh.alpha_per_s, &me, rayleigh.beta_s, &ke);
+            damping.add_element(&d, &ce);
+        }
+        if let (Some(r), Some(t)) = (&rail, track) {
+            let (kf, cf) = t.beam_foundation();
+            let ei_r = t.beam_flexural_rigidity_n_m2();
+            let mu_r = t.beam_mass_per_length_kg_per_m();
+            let offset = rail_offset(r);
+            for e in 0..r.n_elements() {
+                let le = r.element_length(e);
+                let d = r.element_dofs(e);
+                stiffness.add_element(&d, &beam::stiffness(ei_r, le));
+                mass.add_element(&d, &beam::consistent(mu_r, le));
+                let kfe = beam::consistent(kf, le);
+                let cfe = beam::consistent(cf, le);
+                let on_span = e >= offset && e < offset + deck.n_elements();
+                if on_span {
+                    // Foundation between rail (r) and deck (d): energy ½∫k(w_r − w_d)².
+                    let dd = deck.element_dofs(e - offset);
+                    let pair = [d[0], d[1], d[2], d[3], dd[0], dd[1], dd[2], dd[3]];
+                    stiffness.add_element(&pair, &coupling(&kfe));
+                    damping.add_element(&pair, &coupling(&cfe));
+                } else {
+                    stiffness.add_element(&d, &kfe);
+                    damping.add_element(&d, &cfe);
+                }
+            }
+        }
+        Ok(Self {
+            n_dof: n,
+            mass,
+            damping,
+            stiffness,
+            deck,
+            rail,
+            span_m: l,
+            rayleigh,
+            f1_hz: bare.frequencies_hz[0],
+        })
+    }
+
+    /// Midspan deck displacement of a global vector, m (positive downward).
+    #[must_use]
+    pub fn deck_midspan(&self, u: &[f64]) -> f64 {
+        self.deck.value_at(0.5 * self.span_m, u)
+    }
+}
+
+/// Index of the rail element that starts at the left bearing.
+fn rail_offset(rail: &BeamMesh) -> usize {
+    rail.x_m
+        .iter()
+        .position(|&x| x == 0.0)
+        .expect("rail mesh contains the bearing x = 0")
+}
+
+fn combine(a: f64, m: &[[f64; 4]; 4], b: f64, k: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    let mut c = [[0.0; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            c[i][j] = a * m[i][j] + b * k[i][j];
+        }
+    }
+    c
+}
+
+/// `[[F, −F], [−F, F]]` for a foundation element matrix `F` joining two beams.
+fn coupling(f: &[[f64; 4]; 4]) -> [[f64; 8]; 8] {
+    let mut c = [[0.0; 8]; 8];
+    for i in 0..4 {
+        for j in 0..4 {
+            c[i][j] = f[i][j];
+            c[i + 4][j + 4] = f[i][j];
+            c[i][j + 4] = -f[i][j];
+            c[i + 4][j] = -f[i][j];
+        }
+    }
+    c
+}
+
+/// Converts a factorisation failure into the library error.
+pub(crate) fn factor_error(what: &'static str) -> impl Fn(band::BandError) -> Error {
+    move |source| Error::Factorisation { what, source }
+}

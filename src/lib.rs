@@ -1,0 +1,25 @@
+//! # spancheck
+//!
+//! Tells a railway whether its existing bridges can carry faster trains.
+//!
+//! ## Steps
+//! 1. [`model`]: read and validate an inventory (`bridges/*.toml`): bridges, vehicles, trains,
+//!    track classes, all in SI units with the unit in every key.
+//! 2. [`fe`]: build the finite-element structure — the simply supported deck (Hermite
+//!    Euler–Bernoulli elements, consistent mass, Rayleigh damping fitted to modes 1 and 2) and,
+//!    in the coupled model, the rail on its viscoelastic foundation — with banded matrices;
+//!    natural frequencies and mode shapes ([`fe::modes`]).
+//! 3. [`solver`]: integrate `M·ü + C·u̇ + K·u = F(t)` in time with Newmark-β, and compute the
+//!    exact static reference of the impact factor `I = (d_dyn − d_sta)/d_sta` (seed Eq. 15).
+//!
+//! Sign convention: vertical displacements, velocities, accelerations and forces are positive
+//! **downward**; `x` runs in the direction of travel from the entry bearing of the span.
+#![deny(missing_docs)]
+
+pub mod error;
+pub mod fe;
+pub mod model;
+pub mod simulate;
+pub mod solver;
+
+pub use error::{Error, InputError, Result};

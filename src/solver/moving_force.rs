@@ -1,0 +1,188 @@
+//! Constant axle forces crossing the structure at constant speed (the moving-force model).
+//!
+//! `M·ü + C·u̇ + K·u = Σₖ Pₖ·N(xₖ(t))` with `xₖ(t) = x₀ + v·t − offsetₖ`, integrated with
+//! Newmark-β. The effective matrix `K + a0·M + a1·C` is constant and factorised once; each
+//! step costs two banded matrix–vector products and one banded solve, `O(n·b)`.
+//!
+//! The run starts with the first axle at the entry end of the running beam (structure at rest)
+//! and ends [`super::free_vibration_tail_s`] after the last axle has left it.
+
+use std::io::Write;
+
+use super::{Newmark, Stats};
+use crate::error::{Error, Result};
+use crate::fe::{beam::Shape, factor_error, Structure};
+use crate::model::Axle;
+
+/// Midspan time histories of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// Sample interval (= time step), s; sample `i` is at `t = i·dt`.
+    pub dt_s: f64,
+    /// Deck midspan displacement, m, positive downward.
+    pub midspan_displacement_m: Vec<f64>,
+    /// Deck midspan acceleration, m/s², positive downward.
+    pub midspan_acceleration_m_per_s2: Vec<f64>,
+    /// Step counters.
+    pub stats: Stats,
+}
+
+impl Response {
+    /// Largest downward midspan displacement, m.
+    #[must_use]
+    pub fn max_midspan_displacement_m(&self) -> f64 {
+        self.midspan_displacement_m
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Largest midspan acceleration magnitude, m/s².
+    #[must_use]
+    pub fn max_midspan_acceleration_m_per_s2(&self) -> f64 {
+        self.midspan_acceleration_m_per_s2
+            .iter()
+            .fold(0.0, |a: f64, b| a.max(b.abs()))
+    }
+
+    /// Writes the midspan history as CSV with a header naming quantity and unit.
+    ///
+    /// # Errors
+    /// Any error of the writer.
+    pub fn write_history_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
+        writeln!(
+            w,
+            "time_s,midspan_displacement_m_positive_down,midspan_acceleration_m_per_s2_positive_down"
+        )?;
+        for (i, (d, a)) in self
+            .midspan_displacement_m
+            .iter()
+            .zip(&self.midspan_acceleration_m_per_s2)
+            .enumerate()
+        {
+            writeln!(w, "{:.6},{:.9e},{:.9e}", i as f64 * self.dt_s, d, a)?;
+        }
+        Ok(())
+    }
+}
+
+/// Adds the consistent nodal loads of the axles on the running beam at train-front position
+/// `front_x` to `f` (which is cleared first).
+fn axle_loads(structure: &Structure, axles: &[Axle], front_x: f64, f: &mut [f64]) {
+    f.fill(0.0);
+    let beam = structure.running_beam();
+    for a in axles {
+        if let Some((e, xi)) = beam.locate(front_x - a.offset_m) {
+            let s = Shape::at(xi, beam.element_length(e));
+            for (k, d) in beam.element_dofs(e).iter().enumerate() {
+                if let Some(i) = d {
+                    f[*i] += a.load_n * s.n[k];
+                }
+            }
+        }
+    }
+}
+
+/// Runs constant axle forces across `structure` at `speed_m_per_s`.
+///
+/// # Errors
+/// [`Error::Usage`] for a non-positive speed or invalid Newmark parameters,
+/// [`Error::Diverged`] if the response becomes non-finite.
+pub fn run(
+    structure: &Structure,
+    axles: &[Axle],
+    speed_m_per_s: f64,
+    newmark: &Newmark,
+) -> Result<Response> {
+    newmark.validate()?;
+    if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
+        return Err(Error::Usage(format!(
+            "speed must be a positive number of m/s, got {speed_m_per_s}"
+        )));
+    }
+    if axles.is_empty() {
+        return Err(Error::Usage("the train has no axles".into()));
+    }
+    let n = structure.n_dof;
+    let c = newmark.coefficients();
+    let dt = newmark.dt_s;
+    let beam = structure.running_beam();
+    let (x0, x1) = beam.extent();
+    let first = axles
+        .iter()
+        .map(|a| a.offset_m)
+        .fold(f64::INFINITY, f64::min);
+    let last = axles.iter().map(|a| a.offset_m).fold(0.0, f64::max);
+    let front0 = x0 + first;
+    let t_exit = (x1 + last - front0) / speed_m_per_s;
+    let steps = ((t_exit + super::free_vibration_tail_s(structure.f1_hz)) / dt).ceil() as usize;
+
+    let k_eff = structure
+        .stiffness
+        .plus_scaled(c.a0, &structure.mass)
+        .plus_scaled(c.a1, &structure.damping);
+    let k_eff = k_eff
+        .factor()
+        .map_err(factor_error("effective stiffness"))?;
+
+    let mut u = vec![0.0; n];
+    let mut v = vec![0.0; n];
+    let mut a = vec![0.0; n];
+    let mut f = vec![0.0; n];
+    // Initial acceleration from M·ü₀ = F₀ (structure at rest).
+    axle_loads(structure, axles, front0, &mut f);
+    if f.iter().any(|&x| x != 0.0) {
+        let mf = structure
+            .mass
+            .factor()
+            .map_err(factor_error("mass matrix"))?;
+        a.copy_from_slice(&f);
+        mf.solve_in_place(&mut a);
+    }
+    let mut rhs = vec![0.0; n];
+    let mut tmp = vec![0.0; n];
+    let mut disp = Vec::with_capacity(steps + 1);
+    let mut acc = Vec::with_capacity(steps + 1);
+    disp.push(structure.deck_midspan(&u));
+    acc.push(structure.deck_midspan(&a));
+    for step in 1..=steps {
+        let t = step as f64 * dt;
+        axle_loads(structure, axles, front0 + speed_m_per_s * t, &mut f);
+        rhs.copy_from_slice(&f);
+        for i in 0..n {
+            tmp[i] = c.a0 * u[i] + c.a2 * v[i] + c.a3 * a[i];
+        }
+        structure.mass.mul_vec_add(1.0, &tmp, &mut rhs);
+        for i in 0..n {
+            tmp[i] = c.a1 * u[i] + c.a4 * v[i] + c.a5 * a[i];
+        }
+        structure.damping.mul_vec_add(1.0, &tmp, &mut rhs);
+        k_eff.solve_in_place(&mut rhs);
+        for i in 0..n {
+            let a_new = c.a0 * (rhs[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
+            v[i] += dt * ((1.0 - newmark.gamma) * a[i] + newmark.gamma * a_new);
+            a[i] = a_new;
+            u[i] = rhs[i];
+        }
+        let d = structure.deck_midspan(&u);
+        if !d.is_finite() {
+            return Err(Error::Diverged {
+                step,
+                time_s: t,
+                cause: "midspan displacement is not finite".into(),
+            });
+        }
+        disp.push(d);
+        acc.push(structure.deck_midspan(&a));
+    }
+    Ok(Response {
+        dt_s: dt,
+        midspan_displacement_m: disp,
+        midspan_acceleration_m_per_s2: acc,
+        stats: Stats {
+            steps,
+            structure_dofs: n,
+            bandwidth: structure.mass.bandwidth(),
+        },
+    })
+}
