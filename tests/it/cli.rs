@@ -1,0 +1,141 @@
+//! The real binary: output formats and exit codes.
+
+use std::process::Command;
+
+use crate::common::repo;
+
+fn spancheck(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn modes_json_gives_table3_frequencies() {
+    let (code, out, err) = spancheck(&["modes", "bridges/indian-railways.toml", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let bridges = v["bridges"].as_array().unwrap();
+    let f1: Vec<f64> = bridges
+        .iter()
+        .map(|b| b["frequencies_hz"][0].as_f64().unwrap())
+        .collect();
+    for (f, e) in f1.iter().zip([10.07, 7.88, 6.48]) {
+        assert!((f - e).abs() / e < 1e-3, "{f} vs {e}");
+    }
+    assert_eq!(bridges[1]["id"], "IR-25.28");
+}
+
+#[test]
+fn simulate_json_has_the_documented_fields() {
+    let hist = std::env::temp_dir().join(format!("spancheck-hist-{}.csv", std::process::id()));
+    let (code, out, err) = spancheck(&[
+        "simulate",
+        "bridges/indian-railways.toml",
+        "--bridge",
+        "IR-25.28",
+        "--speed",
+        "44",
+        "--json",
+        "--history",
+        hist.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "max_midspan_displacement_m",
+        "max_midspan_acceleration_m_per_s2",
+        "static_midspan_displacement_m",
+        "impact_factor",
+        "steps",
+        "dt_s",
+    ] {
+        assert!(v[key].is_number(), "missing {key} in {out}");
+    }
+    let d = v["max_midspan_displacement_m"].as_f64().unwrap();
+    assert!(d > 1e-3 && d < 5e-3, "implausible peak {d}");
+    let csv = std::fs::read_to_string(&hist).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("time_s,midspan_displacement_m"),
+        "{header}"
+    );
+    assert_eq!(
+        csv.lines().count(),
+        v["steps"].as_u64().unwrap() as usize + 2
+    );
+    std::fs::remove_file(hist).ok();
+}
+
+#[test]
+fn speed_kmh_equals_speed_in_m_per_s() {
+    let a = spancheck(&[
+        "simulate",
+        "bridges/indian-railways.toml",
+        "--bridge",
+        "IR-19.4",
+        "--speed",
+        "20",
+        "--json",
+    ]);
+    let b = spancheck(&[
+        "simulate",
+        "bridges/indian-railways.toml",
+        "--bridge",
+        "IR-19.4",
+        "--speed-kmh",
+        "72",
+        "--json",
+    ]);
+    let va: serde_json::Value = serde_json::from_str(&a.1).unwrap();
+    let vb: serde_json::Value = serde_json::from_str(&b.1).unwrap();
+    assert_eq!(
+        va["max_midspan_displacement_m"],
+        vb["max_midspan_displacement_m"]
+    );
+}
+
+#[test]
+fn bad_input_exits_2_with_a_located_message() {
+    let (code, _, err) = spancheck(&[
+        "simulate",
+        "bridges/indian-railways.toml",
+        "--bridge",
+        "nope",
+        "--speed",
+        "10",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no [[bridge]] with id \"nope\""), "{err}");
+    let (code, _, err) = spancheck(&["modes", "does/not/exist.toml"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("does/not/exist.toml"), "{err}");
+    let bad = std::env::temp_dir().join(format!("spancheck-bad-{}.toml", std::process::id()));
+    std::fs::write(&bad, "[[bridge]]\nid = \"X\"\nspan_m = 1e9\n").unwrap();
+    let (code, _, err) = spancheck(&["modes", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("missing field") || err.contains("span_m"),
+        "{err}"
+    );
+    std::fs::remove_file(bad).ok();
+    let (code, _, _) = spancheck(&[
+        "simulate",
+        "bridges/indian-railways.toml",
+        "--bridge",
+        "IR-19.4",
+    ]);
+    assert_eq!(code, 2, "missing speed is a usage error");
+}
+
+#[test]
+fn repo_paths_exist() {
+    assert!(repo("bridges/indian-railways.toml").exists());
+}

@@ -1,0 +1,34 @@
+//! Shared fixtures.
+
+use std::path::{Path, PathBuf};
+
+use spancheck::model::{inventory, Bridge, Inventory};
+
+/// Path of a file in the repository.
+pub fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// The shipped seed-study inventory.
+pub fn seed_inventory() -> Inventory {
+    inventory::load(&repo("bridges/indian-railways.toml")).expect("shipped inventory loads")
+}
+
+/// Benchmark 1a beam of benchmarks.md §1.2 (the 25.28 m span of seed Table 3).
+pub fn beam_25_28(element_length_m: f64, damping_ratio: f64) -> Bridge {
+    Bridge {
+        id: "B1a".into(),
+        name: None,
+        span_m: 25.28,
+        youngs_modulus_pa: 31.6e9,
+        second_moment_m4: 2.436,
+        mass_per_length_kg_per_m: 7492.0,
+        damping_ratio,
+        element_length_m,
+    }
+}
+
+/// Relative difference |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}

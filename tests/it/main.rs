@@ -1,0 +1,11 @@
+//! spancheck's integration and verification tests, built as one binary.
+//!
+//! Each verification module opens with its source, the test goal and the tolerance.
+
+mod cli;
+mod common;
+mod fe_frequencies;
+mod fe_matrices;
+mod inventory_errors;
+mod moving_force_limits;
+mod static_deflection;
