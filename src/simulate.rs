@@ -4,11 +4,14 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::fe::Structure;
-use crate::model::{Bridge, Inventory, Train};
+use crate::model::{Bridge, Inventory, TrackClass, Train};
+use crate::solver::coupled::{ContactLoss, CoupledResponse, CoupledSystem};
+use crate::solver::profile::{RailProfile, Smooth};
+use crate::solver::vehicle::{Consist, VehicleModel};
 use crate::solver::{moving_force, static_ref, Newmark};
 
 /// What to simulate.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Request<'a> {
     /// The inventory holding bridge and train.
     pub inventory: &'a Inventory,
@@ -20,6 +23,13 @@ pub struct Request<'a> {
     pub speed_m_per_s: f64,
     /// Time step override, s (`None`: the inventory's `[analysis] dt_s`).
     pub dt_s: Option<f64>,
+    /// Vehicle model.
+    pub model: VehicleModel,
+    /// Track: `Some("none")` puts the axles on the deck, `Some(id)` a track class, `None` the
+    /// inventory's first track class (or `none` if it lists none).
+    pub track: Option<&'a str>,
+    /// Rail-top profile (irregularity); `None` is a smooth rail.
+    pub profile: Option<&'a dyn RailProfile>,
 }
 
 /// The headline numbers of one run (the `simulate --json` output).
@@ -47,12 +57,23 @@ pub struct Summary {
     pub static_midspan_displacement_m: f64,
     /// `(d_dyn − d_sta)/d_sta` (seed Eq. 15).
     pub impact_factor: f64,
+    /// Largest carbody vertical acceleration magnitude (centre and above the bogies, every
+    /// coach), m/s²; `None` for the moving-force model.
+    pub max_carbody_acceleration_m_per_s2: Option<f64>,
+    /// Smallest wheel–rail contact force over all wheels and the whole run, N.
+    pub min_contact_force_n: f64,
+    /// Whether any wheel's contact force went tensile (the wheel would lift).
+    pub contact_lost: bool,
+    /// The first loss of contact (time and axle), if any.
+    pub contact_loss: Option<ContactLoss>,
     /// Time steps taken.
     pub steps: usize,
     /// Time step, s.
     pub dt_s: f64,
     /// Structural degrees of freedom.
     pub structure_dofs: usize,
+    /// Vehicle degrees of freedom (after the wheelsets are tied to the rail).
+    pub vehicle_dofs: usize,
     /// Sign convention of displacements and accelerations.
     pub sign_convention: &'static str,
 }
@@ -96,28 +117,81 @@ pub fn pick_bridge<'a>(inv: &'a Inventory, id: &str) -> Result<&'a Bridge> {
     })
 }
 
+/// Resolves the track of a request (see [`Request::track`]).
+///
+/// # Errors
+/// [`Error::Usage`] if the id is unknown.
+pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a TrackClass>> {
+    match id {
+        Some("none") => Ok(None),
+        Some(id) => inv.track(id).map(Some).ok_or_else(|| {
+            Error::Usage(format!(
+                "{}: no [[track]] with id {id:?} (known: {:?}, or \"none\")",
+                inv.path.display(),
+                inv.tracks.iter().map(|t| t.id.as_str()).collect::<Vec<_>>()
+            ))
+        }),
+        None => Ok(inv.tracks.first()),
+    }
+}
+
 /// Runs the request.
 ///
 /// # Errors
 /// Unknown ids, invalid settings, or a diverging integration.
-pub fn run(req: &Request<'_>) -> Result<(Summary, moving_force::Response)> {
+pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
     let inv = req.inventory;
     let bridge = pick_bridge(inv, req.bridge_id)?;
     let train = pick_train(inv, req.train_id)?;
+    let track = pick_track(inv, req.track)?;
     let mut newmark = Newmark::from_analysis(&inv.analysis);
     if let Some(dt) = req.dt_s {
         newmark.dt_s = dt;
     }
     let layout = train.layout(&inv.vehicles);
-    let structure = Structure::bridge_only(bridge)?;
-    let resp = moving_force::run(&structure, &layout.axles, req.speed_m_per_s, &newmark)?;
+    let structure = match track {
+        Some(t) => Structure::with_track(bridge, t, inv.analysis.approach_length_m)?,
+        None => Structure::bridge_only(bridge)?,
+    };
+    let resp = match req.model {
+        VehicleModel::MovingForce => {
+            if req.profile.is_some() {
+                return Err(Error::Usage(
+                    "the moving-force model has no wheels to follow an irregularity: use --model coach or sprung-mass"
+                        .into(),
+                ));
+            }
+            let r = moving_force::run(&structure, &layout.axles, req.speed_m_per_s, &newmark)?;
+            let loads: Vec<f64> = layout.axles.iter().map(|a| a.load_n).collect();
+            CoupledResponse {
+                dt_s: r.dt_s,
+                midspan_displacement_m: r.midspan_displacement_m,
+                midspan_acceleration_m_per_s2: r.midspan_acceleration_m_per_s2,
+                rail_midspan_displacement_m: None,
+                units: Vec::new(),
+                min_contact_force_n: loads.clone(),
+                max_contact_force_n: loads,
+                contact_loss: None,
+                stats: r.stats,
+            }
+        }
+        VehicleModel::SprungMass | VehicleModel::Coach => {
+            let consist = if req.model == VehicleModel::Coach {
+                Consist::coaches(train, &inv.vehicles)
+            } else {
+                Consist::sprung_masses(train, &inv.vehicles)
+            };
+            let sys = CoupledSystem::new(&structure, &consist, newmark)?;
+            sys.run(req.speed_m_per_s, req.profile.unwrap_or(&Smooth))?
+        }
+    };
     let (d_sta, _) = static_ref::max_static_midspan(&structure, &layout.axles)?;
     let d_dyn = resp.max_midspan_displacement_m();
     let summary = Summary {
         bridge_id: bridge.id.clone(),
         train_id: train.id.clone(),
-        model: "moving-force",
-        track: "none".into(),
+        model: req.model.name(),
+        track: track.map_or_else(|| "none".to_string(), |t| t.id.clone()),
         speed_m_per_s: req.speed_m_per_s,
         speed_kmh: req.speed_m_per_s * 3.6,
         f1_hz: structure.f1_hz,
@@ -125,9 +199,19 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, moving_force::Response)> {
         max_midspan_acceleration_m_per_s2: resp.max_midspan_acceleration_m_per_s2(),
         static_midspan_displacement_m: d_sta,
         impact_factor: (d_dyn - d_sta) / d_sta,
+        max_carbody_acceleration_m_per_s2: (!resp.units.is_empty())
+            .then(|| resp.max_carbody_acceleration_m_per_s2()),
+        min_contact_force_n: resp.min_contact_force_n(),
+        contact_lost: resp.contact_loss.is_some(),
+        contact_loss: resp.contact_loss,
         steps: resp.stats.steps,
         dt_s: newmark.dt_s,
         structure_dofs: resp.stats.structure_dofs,
+        vehicle_dofs: match req.model {
+            VehicleModel::MovingForce => 0,
+            VehicleModel::SprungMass => layout.axles.len(),
+            VehicleModel::Coach => 6 * layout.coaches.len(),
+        },
         sign_convention: "displacement and acceleration positive downward",
     };
     Ok((summary, resp))

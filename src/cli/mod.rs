@@ -10,6 +10,7 @@ use clap::{Args, Parser, Subcommand};
 
 use spancheck::fe::modes;
 use spancheck::model::inventory;
+use spancheck::solver::vehicle::VehicleModel;
 use spancheck::{simulate, Error};
 
 /// Exit status: every check passed / the job succeeded.
@@ -59,6 +60,26 @@ struct ModesArgs {
     shapes: bool,
 }
 
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ModelArg {
+    /// Constant axle forces.
+    MovingForce,
+    /// One sprung mass per axle on the primary suspension.
+    SprungMass,
+    /// The 10-DOF four-axle coach (seed Fig. 1).
+    Coach,
+}
+
+impl From<ModelArg> for VehicleModel {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::MovingForce => VehicleModel::MovingForce,
+            ModelArg::SprungMass => VehicleModel::SprungMass,
+            ModelArg::Coach => VehicleModel::Coach,
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 struct SimulateArgs {
     /// Inventory file (TOML).
@@ -82,6 +103,13 @@ struct SimulateArgs {
     /// Time step in s (default: the inventory's [analysis] dt_s, else 0.001).
     #[arg(long)]
     dt: Option<f64>,
+    /// Vehicle model.
+    #[arg(long, value_enum, default_value_t = ModelArg::Coach)]
+    model: ModelArg,
+    /// Track class id, or "none" to put the axles on the deck (default: the inventory's first
+    /// track class, or none if it lists none).
+    #[arg(long, value_name = "ID|none")]
+    track: Option<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -188,6 +216,9 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
         train_id: a.train.as_deref(),
         speed_m_per_s: speed,
         dt_s: a.dt,
+        model: a.model.into(),
+        track: a.track.as_deref(),
+        profile: None,
     };
     let (summary, response) = simulate::run(&req)?;
     if let Some(path) = &a.history {
@@ -201,7 +232,9 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
              max midspan displacement   {:>10.4} mm (positive downward)\n\
              static midspan displacement{:>10.4} mm\n\
              impact factor              {:>10.4}\n\
-             max midspan acceleration   {:>10.4} m/s²\n",
+             max midspan acceleration   {:>10.4} m/s²\n\
+             max carbody acceleration   {:>10} m/s²\n\
+             min contact force          {:>10.1} kN{}\n",
             summary.bridge_id,
             summary.model,
             summary.track,
@@ -214,6 +247,14 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
             summary.static_midspan_displacement_m * 1e3,
             summary.impact_factor,
             summary.max_midspan_acceleration_m_per_s2,
+            summary
+                .max_carbody_acceleration_m_per_s2
+                .map_or_else(|| "-".to_string(), |a| format!("{a:.4}")),
+            summary.min_contact_force_n * 1e-3,
+            match summary.contact_loss {
+                Some(l) => format!(" (contact LOST: axle {} at t = {:.3} s)", l.axle + 1, l.time_s),
+                None => String::new(),
+            },
         ))?;
     }
     Ok(EXIT_OK)

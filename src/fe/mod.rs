@@ -168,8 +168,10 @@ impl Structure {
 
     /// Builds deck plus rail on its foundation; the rail extends `approach_m` beyond each
     /// bearing, where its foundation rests on rigid ground; on the span the foundation ties it
-    /// to the deck. The far rail ends are pinned (w = 0), so that an axle coming from rigid
-    /// ground meets the modelled rail without a step.
+    /// to the deck. The far rail ends are pinned (w = 0) and the outer
+    /// [`TRANSITION_LENGTH_M`] of each approach stiffen towards them (see
+    /// [`transition_factor`]), so that an axle coming from rigid ground is let down onto the
+    /// elastic track gradually instead of meeting a hard point.
     ///
     /// # Errors
     /// If the modal analysis needed for Rayleigh damping fails.
@@ -278,8 +280,11 @@ impl Structure {
                 let d = r.element_dofs(e);
                 stiffness.add_element(&d, &beam::stiffness(ei_r, le));
                 mass.add_element(&d, &beam::consistent(mu_r, le));
-                let kfe = beam::consistent(kf, le);
-                let cfe = beam::consistent(cf, le);
+                let xm = 0.5 * (r.x_m[e] + r.x_m[e + 1]);
+                let (xa, xb) = r.extent();
+                let tf = transition_factor((xm - xa).min(xb - xm));
+                let kfe = beam::consistent(kf * tf, le);
+                let cfe = beam::consistent(cf * tf.sqrt(), le);
                 let on_span = e >= offset && e < offset + deck.n_elements();
                 if on_span {
                     // Foundation between rail (r) and deck (d): energy ½∫k(w_r − w_d)².
@@ -310,6 +315,26 @@ impl Structure {
     #[must_use]
     pub fn deck_midspan(&self, u: &[f64]) -> f64 {
         self.deck.value_at(0.5 * self.span_m, u)
+    }
+}
+
+/// Length over which each far end of the modelled approach stiffens towards rigid ground, m.
+pub const TRANSITION_LENGTH_M: f64 = 10.0;
+
+/// Foundation stiffness multiplier at distance `d` (m) from a far rail end: rises smoothly
+/// (quadratically) from 1 at [`TRANSITION_LENGTH_M`] to 100 at the end, where the rail is
+/// pinned. The static deflection under an axle (∝ k^(−3/4)) then falls from its open-track
+/// value to 3 % of it over 10 m, so a wheel coming off rigid ground descends onto the elastic
+/// track over ~10 m, not over the ~1/β ≈ 0.6 m of a bare pinned end (which, measured, drives
+/// wheel–rail force swings of ±60 kN at 100 m/s on the seed track). Damping scales with the
+/// square root (constant damping ratio of the foundation).
+#[must_use]
+pub fn transition_factor(d: f64) -> f64 {
+    if d >= TRANSITION_LENGTH_M {
+        1.0
+    } else {
+        let s = 1.0 - d.max(0.0) / TRANSITION_LENGTH_M;
+        1.0 + 99.0 * s * s
     }
 }
 

@@ -80,6 +80,8 @@ struct RawVehicle {
     rear_bogie_distance_m: Spanned<f64>,
     front_bogie_distance_m: Spanned<f64>,
     axle_base_m: Spanned<f64>,
+    wheel_radius_m: Option<Spanned<f64>>,
+    contact_stiffness_n_per_m: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -444,6 +446,19 @@ fn validate_vehicle(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawVehicle>) -> Result
             "m",
         )?,
         axle_base_m: cx.num(&r.axle_base_m, "axle_base_m", &o, 0.1, 6.0, "m")?,
+        wheel_radius_m: match &r.wheel_radius_m {
+            Some(v) => cx.num(v, "wheel_radius_m", &o, 0.2, 0.8, "m")?,
+            None => 0.4575,
+        },
+        contact_stiffness_n_per_m: 0.0,
+    };
+    let mut p = p;
+    p.contact_stiffness_n_per_m = match &r.contact_stiffness_n_per_m {
+        Some(v) => cx.num(v, "contact_stiffness_n_per_m", &o, 1e7, 1e11, "N/m")?,
+        None => {
+            let max_axle = p.axles().iter().map(|a| a.1).fold(0.0, f64::max);
+            super::hertz_wheelset_stiffness_n_per_m(0.5 * max_axle, p.wheel_radius_m)
+        }
     };
     // The bogies with their axles must fit inside the coach, centred on the carbody centre.
     let half = 0.5 * p.length_m;

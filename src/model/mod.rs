@@ -153,6 +153,21 @@ pub struct CoachParams {
     pub front_bogie_distance_m: f64,
     /// 2·Lb: distance between the two axles of a bogie, m.
     pub axle_base_m: f64,
+    /// Wheel radius, m (for the default contact stiffness).
+    pub wheel_radius_m: f64,
+    /// Linearised wheel–rail contact stiffness per wheelset (both wheels), N/m.
+    pub contact_stiffness_n_per_m: f64,
+}
+
+/// Linearised Hertzian contact stiffness of one wheelset (two wheels), N/m, at the static
+/// wheel load `wheel_load_n` (half the axle load): `k_H = 3/(2G)·P^(1/3)` per wheel with the
+/// contact constant `G = 4.57e-8·R^(−0.149)` m/N^(2/3) of a conical tread (Zhai, *Vehicle–Track
+/// Coupled Dynamics*, 2020, §2.4). For the LHB axle (80.6 kN per wheel, R = 0.4575 m) this is
+/// 2.5e9 N/m per wheelset.
+#[must_use]
+pub fn hertz_wheelset_stiffness_n_per_m(wheel_load_n: f64, wheel_radius_m: f64) -> f64 {
+    let g = 4.57e-8 * wheel_radius_m.powf(-0.149);
+    2.0 * 1.5 / g * wheel_load_n.cbrt()
 }
 
 impl CoachParams {

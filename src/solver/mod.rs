@@ -5,8 +5,11 @@
 //! * [`static_ref`]: the exact maximum static midspan deflection of a train (influence line),
 //!   the `d_sta` of the impact factor (seed Eq. 15).
 
+pub mod coupled;
 pub mod moving_force;
+pub mod profile;
 pub mod static_ref;
+pub mod vehicle;
 
 use serde::Serialize;
 

@@ -7,8 +7,6 @@
 //! The run starts with the first axle at the entry end of the running beam (structure at rest)
 //! and ends [`super::free_vibration_tail_s`] after the last axle has left it.
 
-use std::io::Write;
-
 use super::{Newmark, Stats};
 use crate::error::{Error, Result};
 use crate::fe::{beam::Shape, factor_error, Structure};
@@ -43,26 +41,6 @@ impl Response {
         self.midspan_acceleration_m_per_s2
             .iter()
             .fold(0.0, |a: f64, b| a.max(b.abs()))
-    }
-
-    /// Writes the midspan history as CSV with a header naming quantity and unit.
-    ///
-    /// # Errors
-    /// Any error of the writer.
-    pub fn write_history_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
-        writeln!(
-            w,
-            "time_s,midspan_displacement_m_positive_down,midspan_acceleration_m_per_s2_positive_down"
-        )?;
-        for (i, (d, a)) in self
-            .midspan_displacement_m
-            .iter()
-            .zip(&self.midspan_acceleration_m_per_s2)
-            .enumerate()
-        {
-            writeln!(w, "{:.6},{:.9e},{:.9e}", i as f64 * self.dt_s, d, a)?;
-        }
-        Ok(())
     }
 }
 
