@@ -64,7 +64,7 @@ fn simulate_json_has_the_documented_fields() {
     let csv = std::fs::read_to_string(&hist).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(
-        header.starts_with("time_s,midspan_displacement_m"),
+        header.starts_with("time_s,deck_midspan_displacement_m"),
         "{header}"
     );
     assert_eq!(
