@@ -44,6 +44,12 @@ pub enum Error {
         /// What was observed.
         cause: String,
     },
+    /// A signal metric could not be computed.
+    #[error("signal metric: {0}")]
+    Signal(#[from] crate::signal::SignalError),
+    /// A rule table is malformed.
+    #[error(transparent)]
+    Codes(#[from] crate::codes::CodesError),
     /// A matrix that must be positive definite was not (a modelling bug or absurd input).
     #[error("{what}: {source}")]
     Factorisation {
@@ -58,7 +64,10 @@ impl Error {
     /// True when the error is the user's input (exit status 2) rather than an internal failure.
     #[must_use]
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Usage(_) | Error::Io { .. })
+        matches!(
+            self,
+            Error::Input(_) | Error::Usage(_) | Error::Io { .. } | Error::Codes(_)
+        )
     }
 }
 

@@ -9,16 +9,30 @@
 //!    Euler–Bernoulli elements, consistent mass, Rayleigh damping fitted to modes 1 and 2) and,
 //!    in the coupled model, the rail on its viscoelastic foundation — with banded matrices;
 //!    natural frequencies and mode shapes ([`fe::modes`]).
-//! 3. [`solver`]: integrate `M·ü + C·u̇ + K·u = F(t)` in time with Newmark-β, and compute the
-//!    exact static reference of the impact factor `I = (d_dyn − d_sta)/d_sta` (seed Eq. 15).
+//! 3. [`solver`]: integrate `M·ü + C·u̇ + K·u = F(t)` in time with Newmark-β — constant axle
+//!    forces, or the coupled train–track–bridge model of seed Eq. 7 with 10-DOF coaches — and
+//!    compute the exact static reference of the impact factor `I = (d_dyn − d_sta)/d_sta`
+//!    (seed Eq. 15).
+//! 4. [`signal`]: derive the metrics engineers judge by (Sperling Wz, ISO 2631-1 Wk level,
+//!    GB 10070 VLz, FTA VdB, EN 1990 deck acceleration, spectra, resonance speeds) from time
+//!    histories; and synthesise random track irregularity (FRA PSD).
+//! 5. [`codes`]: load the rule tables of `codes/*.toml` and turn metrics into verdicts that cite
+//!    their clause.
+//!
+//! [`analytical`] holds the closed-form and independent reference solutions the engine is
+//! verified against; nothing on the production path calls it.
 //!
 //! Sign convention: vertical displacements, velocities, accelerations and forces are positive
 //! **downward**; `x` runs in the direction of travel from the entry bearing of the span.
 #![deny(missing_docs)]
 
+pub mod analytical;
+pub mod codes;
 pub mod error;
 pub mod fe;
+pub mod metrics;
 pub mod model;
+pub mod signal;
 pub mod simulate;
 pub mod solver;
 

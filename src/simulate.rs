@@ -4,9 +4,11 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::fe::Structure;
+use crate::metrics::{self, RunMetrics};
 use crate::model::{Bridge, Inventory, TrackClass, Train};
+use crate::signal::irregularity::{generate_profile, IrregularityConfig};
 use crate::solver::coupled::{ContactLoss, CoupledResponse, CoupledSystem};
-use crate::solver::profile::{RailProfile, Smooth};
+use crate::solver::profile::{RailProfile, Smooth, Windowed};
 use crate::solver::vehicle::{Consist, VehicleModel};
 use crate::solver::{moving_force, static_ref, Newmark};
 
@@ -28,8 +30,8 @@ pub struct Request<'a> {
     /// Track: `Some("none")` puts the axles on the deck, `Some(id)` a track class, `None` the
     /// inventory's first track class (or `none` if it lists none).
     pub track: Option<&'a str>,
-    /// Rail-top profile (irregularity); `None` is a smooth rail.
-    pub profile: Option<&'a dyn RailProfile>,
+    /// Random irregularity (FRA class and seed); `None` is a smooth rail.
+    pub irregularity: Option<IrregularityConfig>,
 }
 
 /// The headline numbers of one run (the `simulate --json` output).
@@ -76,6 +78,24 @@ pub struct Summary {
     pub vehicle_dofs: usize,
     /// Sign convention of displacements and accelerations.
     pub sign_convention: &'static str,
+    /// FRA class of the random irregularity (`None`: smooth rail).
+    pub irregularity_fra_class: Option<u8>,
+    /// Seed of the random irregularity.
+    pub irregularity_seed: Option<u64>,
+    /// RMS of the generated profile over the run, m.
+    pub irregularity_rms_m: Option<f64>,
+    /// Sperling Wz of the worst coach.
+    pub sperling_wz: Option<f64>,
+    /// ISO 2631-1 Wk level of the deck midspan acceleration, dB re 1e-6 m/s².
+    pub iso2631_wk_level_db: f64,
+    /// ISO 2631-1 Wk-weighted RMS deck acceleration, m/s².
+    pub iso2631_aw_m_per_s2: f64,
+    /// GB 10070 VLz of the deck, dB re 1e-6 m/s².
+    pub gb10070_vlz_db: f64,
+    /// FTA maximum 1-s velocity level of the deck, VdB re 1 µin/s.
+    pub fta_max_vdb: f64,
+    /// EN 1990 A2 filtered peak deck acceleration, m/s².
+    pub deck_acceleration_filtered_m_per_s2: f64,
 }
 
 /// Resolves the train of a request.
@@ -135,6 +155,19 @@ pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a
     }
 }
 
+/// The irregularity as applied: on the running beam only, faded in and out over
+/// [`crate::fe::TRANSITION_LENGTH_M`] at each end (a quarter of its length if shorter).
+#[must_use]
+pub fn windowed<'p>(structure: &Structure, profile: &'p dyn RailProfile) -> Windowed<'p> {
+    let (x0, x1) = structure.running_beam().extent();
+    Windowed {
+        inner: profile,
+        start_m: x0,
+        end_m: x1,
+        taper_m: crate::fe::TRANSITION_LENGTH_M.min(0.25 * (x1 - x0)),
+    }
+}
+
 /// Runs the request.
 ///
 /// # Errors
@@ -153,9 +186,18 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         Some(t) => Structure::with_track(bridge, t, inv.analysis.approach_length_m)?,
         None => Structure::bridge_only(bridge)?,
     };
+    let beam = structure.running_beam().extent();
+    let profile = match &req.irregularity {
+        Some(cfg) => Some(generate_profile(
+            cfg,
+            beam.0 - layout.length_m - 5.0,
+            beam.1 + 5.0,
+        )?),
+        None => None,
+    };
     let resp = match req.model {
         VehicleModel::MovingForce => {
-            if req.profile.is_some() {
+            if profile.is_some() {
                 return Err(Error::Usage(
                     "the moving-force model has no wheels to follow an irregularity: use --model coach or sprung-mass"
                         .into(),
@@ -182,11 +224,16 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
                 Consist::sprung_masses(train, &inv.vehicles)
             };
             let sys = CoupledSystem::new(&structure, &consist, newmark)?;
-            sys.run(req.speed_m_per_s, req.profile.unwrap_or(&Smooth))?
+            match &profile {
+                Some(p) => sys.run(req.speed_m_per_s, &windowed(&structure, p))?,
+                None => sys.run(req.speed_m_per_s, &Smooth)?,
+            }
         }
     };
     let (d_sta, _) = static_ref::max_static_midspan(&structure, &layout.axles)?;
     let d_dyn = resp.max_midspan_displacement_m();
+    let modes = crate::fe::modes::bridge_modes(bridge, 3)?;
+    let m: RunMetrics = metrics::compute(&resp, modes.frequencies_hz[0], modes.frequencies_hz[2])?;
     let summary = Summary {
         bridge_id: bridge.id.clone(),
         train_id: train.id.clone(),
@@ -213,6 +260,15 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
             VehicleModel::Coach => 6 * layout.coaches.len(),
         },
         sign_convention: "displacement and acceleration positive downward",
+        irregularity_fra_class: req.irregularity.map(|c| c.fra_class),
+        irregularity_seed: req.irregularity.map(|c| c.seed),
+        irregularity_rms_m: profile.as_ref().map(crate::signal::profile::Profile::rms_m),
+        sperling_wz: m.sperling_wz,
+        iso2631_wk_level_db: m.iso2631_wk_level_db,
+        iso2631_aw_m_per_s2: m.iso2631_aw_m_per_s2,
+        gb10070_vlz_db: m.gb10070_vlz_db,
+        fta_max_vdb: m.fta_max_vdb,
+        deck_acceleration_filtered_m_per_s2: m.deck_acceleration_filtered_m_per_s2,
     };
     Ok((summary, resp))
 }

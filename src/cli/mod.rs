@@ -10,13 +10,14 @@ use clap::{Args, Parser, Subcommand};
 
 use spancheck::fe::modes;
 use spancheck::model::inventory;
+use spancheck::signal::irregularity::IrregularityConfig;
 use spancheck::solver::vehicle::VehicleModel;
 use spancheck::{simulate, Error};
 
 /// Exit status: every check passed / the job succeeded.
 pub const EXIT_OK: u8 = 0;
 /// Exit status: at least one check failed.
-#[allow(dead_code)] // returned by `assess` and `codes check`
+#[allow(dead_code)] // returned by `assess`; `codes check` reports it through the library
 pub const EXIT_FAIL: u8 = 1;
 /// Exit status: bad input or usage.
 pub const EXIT_INPUT: u8 = 2;
@@ -40,6 +41,26 @@ enum Command {
     Modes(ModesArgs),
     /// One time-domain run of a train over a bridge at one speed.
     Simulate(SimulateArgs),
+    /// Rule tables: validate them and run their golden examples, or list their rules.
+    #[command(subcommand)]
+    Codes(CodesCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum CodesCommand {
+    /// Validate every table (schema, units, variables) and run every golden example.
+    /// Exit 0 when all hold, 1 when an example fails, 2 when a table is malformed.
+    Check {
+        /// Directory of rule tables.
+        #[arg(default_value = "codes")]
+        dir: PathBuf,
+    },
+    /// List every rule with its document, edition, clause, quantity, unit and confidence.
+    List {
+        /// Directory of rule tables.
+        #[arg(default_value = "codes")]
+        dir: PathBuf,
+    },
 }
 
 #[derive(Debug, Args)]
@@ -110,6 +131,13 @@ struct SimulateArgs {
     /// track class, or none if it lists none).
     #[arg(long, value_name = "ID|none")]
     track: Option<String>,
+    /// Random vertical irregularity of this FRA track class (1–6), synthesised from the FRA
+    /// PSD over 1–80 m wavelengths (see docs/model.md).
+    #[arg(long, value_name = "1-6", value_parser = clap::value_parser!(u8).range(1..=6))]
+    irregularity_class: Option<u8>,
+    /// Seed of the random irregularity (same seed, same profile on every machine).
+    #[arg(long, default_value_t = 1, requires = "irregularity_class")]
+    seed: u64,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -145,6 +173,15 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Modes(a) => cmd_modes(&a),
         Command::Simulate(a) => cmd_simulate(&a),
+        Command::Codes(c) => {
+            let out = match &c {
+                CodesCommand::Check { dir } => spancheck::codes::run_check(dir),
+                CodesCommand::List { dir } => spancheck::codes::run_list(dir),
+            };
+            emit(&out.stdout)?;
+            eprint!("{}", out.stderr);
+            Ok(u8::try_from(out.exit_code).unwrap_or(EXIT_INTERNAL))
+        }
     }
 }
 
@@ -218,7 +255,11 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
         dt_s: a.dt,
         model: a.model.into(),
         track: a.track.as_deref(),
-        profile: None,
+        irregularity: a.irregularity_class.map(|c| IrregularityConfig {
+            fra_class: c,
+            seed: a.seed,
+            ..IrregularityConfig::default()
+        }),
     };
     let (summary, response) = simulate::run(&req)?;
     if let Some(path) = &a.history {
@@ -234,7 +275,12 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
              impact factor              {:>10.4}\n\
              max midspan acceleration   {:>10.4} m/s²\n\
              max carbody acceleration   {:>10} m/s²\n\
-             min contact force          {:>10.1} kN{}\n",
+             min contact force          {:>10.1} kN{}\n\
+             Sperling Wz (worst coach)  {:>10}\n\
+             deck acceleration EN 1990  {:>10.4} m/s² (filtered)\n\
+             ISO 2631 Wk level (deck)   {:>10.1} dB re 1e-6 m/s²\n\
+             GB 10070 VLz (deck)        {:>10.1} dB\n\
+             FTA max level (deck)       {:>10.1} VdB re 1 µin/s\n",
             summary.bridge_id,
             summary.model,
             summary.track,
@@ -255,6 +301,11 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
                 Some(l) => format!(" (contact LOST: axle {} at t = {:.3} s)", l.axle + 1, l.time_s),
                 None => String::new(),
             },
+            summary.sperling_wz.map_or_else(|| "-".to_string(), |w| format!("{w:.3}")),
+            summary.deck_acceleration_filtered_m_per_s2,
+            summary.iso2631_wk_level_db,
+            summary.gb10070_vlz_db,
+            summary.fta_max_vdb,
         ))?;
     }
     Ok(EXIT_OK)

@@ -64,3 +64,72 @@ impl RailProfile for Ramp {
         }
     }
 }
+
+impl RailProfile for crate::signal::profile::Profile {
+    /// The spline of a sampled (synthetic or measured) profile; outside its range the end value
+    /// is held with zero slope (see [`crate::signal::profile::Profile::eval`]).
+    fn at(&self, x_m: f64) -> ProfileSample {
+        let p = self.eval(x_m);
+        ProfileSample {
+            z_m: p.z_m,
+            slope: p.slope,
+            curvature_per_m: p.curvature_per_m,
+        }
+    }
+}
+
+/// A profile faded in and out with raised-cosine tapers inside `[start_m, end_m]` and zero
+/// outside: irregularity lives on the modelled track only, and a train that starts in static
+/// equilibrium on smooth rigid ground meets it gradually.
+#[derive(Clone, Copy)]
+pub struct Windowed<'a> {
+    /// The underlying profile.
+    pub inner: &'a dyn RailProfile,
+    /// Start of the window, m.
+    pub start_m: f64,
+    /// End of the window, m.
+    pub end_m: f64,
+    /// Length of each taper, m.
+    pub taper_m: f64,
+}
+
+impl Windowed<'_> {
+    /// Window weight and its first two derivatives at `x`.
+    fn weight(&self, x: f64) -> (f64, f64, f64) {
+        let t = self.taper_m;
+        let pi = std::f64::consts::PI;
+        let ramp = |s: f64, dir: f64| {
+            // w = ½(1 − cos(π s/t)) for s ∈ [0, t], s measured inward.
+            let a = pi / t;
+            (
+                0.5 * (1.0 - (a * s).cos()),
+                0.5 * a * (a * s).sin() * dir,
+                0.5 * a * a * (a * s).cos(),
+            )
+        };
+        if x <= self.start_m || x >= self.end_m {
+            (0.0, 0.0, 0.0)
+        } else if x < self.start_m + t {
+            ramp(x - self.start_m, 1.0)
+        } else if x > self.end_m - t {
+            ramp(self.end_m - x, -1.0)
+        } else {
+            (1.0, 0.0, 0.0)
+        }
+    }
+}
+
+impl RailProfile for Windowed<'_> {
+    fn at(&self, x_m: f64) -> ProfileSample {
+        let (w, w1, w2) = self.weight(x_m);
+        if w == 0.0 && w1 == 0.0 {
+            return ProfileSample::default();
+        }
+        let p = self.inner.at(x_m);
+        ProfileSample {
+            z_m: w * p.z_m,
+            slope: w1 * p.z_m + w * p.slope,
+            curvature_per_m: w2 * p.z_m + 2.0 * w1 * p.slope + w * p.curvature_per_m,
+        }
+    }
+}

@@ -2,10 +2,13 @@
 //!
 //! Each verification module opens with its source, the test goal and the tolerance.
 
+mod analytical;
 mod cli;
+mod codes;
 mod common;
 mod fe_frequencies;
 mod fe_matrices;
 mod inventory_errors;
 mod moving_force_limits;
+mod signal;
 mod static_deflection;

@@ -1,0 +1,142 @@
+//! Response quantities the engine checks, their canonical units, and confidence tags.
+
+use std::fmt;
+
+/// A response quantity a rule applies to.
+///
+/// The ids and canonical units are fixed: a rule table naming a quantity must state exactly the
+/// canonical unit, or loading fails.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Quantity {
+    /// Impact factor `I = (d_dyn − d_sta)/d_sta` (seed paper Eq. 15), dimensionless.
+    ImpactFactor,
+    /// Deck vertical acceleration, filtered peak per EN 1990 A2.4.4.2.1, m/s².
+    DeckAcceleration,
+    /// Peak vertical carbody acceleration, m/s².
+    CarbodyAcceleration,
+    /// Sperling ride index Wz, dimensionless.
+    SperlingWz,
+    /// ISO 2631-1 Wk-weighted RMS acceleration a_w, m/s².
+    Iso2631Aw,
+    /// GB 10070-88 vertical vibration level VLz, dB re 1e-6 m/s².
+    Gb10070Vlz,
+    /// FTA ground-borne vibration level: maximum 1-s running RMS velocity, VdB re 1 µin/s.
+    FtaVdb,
+    /// FTA 1/3-octave velocity spectrum, VdB per band (a spectrum quantity).
+    FtaThirdOctaveVdb,
+    /// First vertical bending frequency n0 of the bridge, Hz.
+    F1,
+}
+
+impl Quantity {
+    /// Every quantity, in declaration order.
+    pub const ALL: [Quantity; 9] = [
+        Quantity::ImpactFactor,
+        Quantity::DeckAcceleration,
+        Quantity::CarbodyAcceleration,
+        Quantity::SperlingWz,
+        Quantity::Iso2631Aw,
+        Quantity::Gb10070Vlz,
+        Quantity::FtaVdb,
+        Quantity::FtaThirdOctaveVdb,
+        Quantity::F1,
+    ];
+
+    /// The id used in rule tables (`quantity = "..."`).
+    #[must_use]
+    pub fn id(self) -> &'static str {
+        match self {
+            Quantity::ImpactFactor => "impact_factor",
+            Quantity::DeckAcceleration => "deck_acceleration",
+            Quantity::CarbodyAcceleration => "carbody_acceleration",
+            Quantity::SperlingWz => "sperling_wz",
+            Quantity::Iso2631Aw => "iso2631_aw",
+            Quantity::Gb10070Vlz => "gb10070_vlz",
+            Quantity::FtaVdb => "fta_vdb",
+            Quantity::FtaThirdOctaveVdb => "fta_third_octave_vdb",
+            Quantity::F1 => "f1",
+        }
+    }
+
+    /// The canonical unit a rule on this quantity must declare.
+    #[must_use]
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::ImpactFactor | Quantity::SperlingWz => "-",
+            Quantity::DeckAcceleration | Quantity::CarbodyAcceleration | Quantity::Iso2631Aw => {
+                "m/s^2"
+            }
+            Quantity::Gb10070Vlz => "dB",
+            Quantity::FtaVdb | Quantity::FtaThirdOctaveVdb => "VdB",
+            Quantity::F1 => "Hz",
+        }
+    }
+
+    /// True for spectrum quantities (a list of band centre frequency and level).
+    #[must_use]
+    pub fn is_spectrum(self) -> bool {
+        matches!(self, Quantity::FtaThirdOctaveVdb)
+    }
+
+    /// True when the quantity is a level in decibels; utilisation is then a ratio of linear
+    /// amplitudes, `10^((value − limit)/20)`.
+    #[must_use]
+    pub fn is_decibel(self) -> bool {
+        matches!(
+            self,
+            Quantity::Gb10070Vlz | Quantity::FtaVdb | Quantity::FtaThirdOctaveVdb
+        )
+    }
+
+    /// Looks a quantity up by its table id.
+    #[must_use]
+    pub fn from_id(id: &str) -> Option<Quantity> {
+        Quantity::ALL.into_iter().find(|q| q.id() == id)
+    }
+}
+
+impl fmt::Display for Quantity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.id())
+    }
+}
+
+/// How well a number is sourced, as tagged in the standards notes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Confidence {
+    /// Two independent public sources, or one plus an exact numerical self-consistency check.
+    V2,
+    /// Exactly one public source.
+    V1,
+    /// Uncertain: recollection, not found in a searchable source. Check before relying on it.
+    U,
+}
+
+impl Confidence {
+    /// Parses `"V2"`, `"V1"` or `"U"`.
+    #[must_use]
+    pub fn from_tag(tag: &str) -> Option<Confidence> {
+        match tag {
+            "V2" => Some(Confidence::V2),
+            "V1" => Some(Confidence::V1),
+            "U" => Some(Confidence::U),
+            _ => None,
+        }
+    }
+
+    /// The tag as written in the tables.
+    #[must_use]
+    pub fn tag(self) -> &'static str {
+        match self {
+            Confidence::V2 => "V2",
+            Confidence::V1 => "V1",
+            Confidence::U => "U",
+        }
+    }
+}
+
+impl fmt::Display for Confidence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.tag())
+    }
+}

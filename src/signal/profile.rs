@@ -1,0 +1,296 @@
+//! Rail-top vertical profile: samples plus a C2 cubic spline, so the engine gets the
+//! irregularity `r`, its slope `r'` and curvature `r''` at any `x`.
+//!
+//! # Conventions
+//!
+//! * `z_m` is the elevation of the rail top relative to its nominal level, **positive
+//!   upward**, metres; `x_m` is the distance along the track, metres.
+//! * Interpolation: natural cubic spline through all samples (second derivative zero at
+//!   both ends; C2 everywhere). For a smooth profile sampled at `h` the error is O(h⁴) in
+//!   `z`, O(h³) in the slope and O(h²) in the curvature away from the ends; within a few
+//!   samples of the ends the natural end condition biases the curvature toward 0.
+//! * Outside `[x_start_m, x_end_m]` [`Profile::eval`] **clamps**: it returns the end
+//!   elevation with zero slope and zero curvature (no step in `z`, so no impulse when a
+//!   wheel enters). Generate the profile over the whole path the wheels travel; use
+//!   [`Profile::contains`] to check.
+
+use std::path::Path;
+
+use super::{check_finite, check_positive, invalid, Result, SignalError};
+
+/// Elevation and derivatives at one position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfilePoint {
+    /// Elevation of the rail top, positive upward, m.
+    pub z_m: f64,
+    /// `dz/dx`, dimensionless (m/m).
+    pub slope: f64,
+    /// `d²z/dx²`, 1/m.
+    pub curvature_per_m: f64,
+}
+
+/// A rail-top profile with its spline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    x_m: Vec<f64>,
+    z_m: Vec<f64>,
+    /// Spline second derivatives at the knots, 1/m.
+    m: Vec<f64>,
+    /// `(x0, dx)` when the knots are uniform: O(1) interval lookup.
+    uniform: Option<(f64, f64)>,
+}
+
+impl Profile {
+    /// Profile from uniform samples `z_m[j]` at `x0_m + j·dx_m`.
+    ///
+    /// # Errors
+    /// Fewer than 2 samples, non-finite sample or `x0_m`, `dx_m` not finite and > 0.
+    pub fn from_samples(x0_m: f64, dx_m: f64, z_m: Vec<f64>) -> Result<Self> {
+        check_positive("dx_m", dx_m)?;
+        if !x0_m.is_finite() {
+            return Err(invalid("x0_m", x0_m, "a finite position"));
+        }
+        let x_m: Vec<f64> = (0..z_m.len()).map(|j| x0_m + j as f64 * dx_m).collect();
+        let mut p = Self::from_points(x_m, z_m)?;
+        p.uniform = Some((x0_m, dx_m));
+        Ok(p)
+    }
+
+    /// Profile through arbitrary points (`x_m` strictly increasing, non-uniform allowed).
+    ///
+    /// # Errors
+    /// Length mismatch, fewer than 2 points, non-finite values, `x_m` not strictly
+    /// increasing.
+    pub fn from_points(x_m: Vec<f64>, z_m: Vec<f64>) -> Result<Self> {
+        if x_m.len() != z_m.len() {
+            return Err(SignalError::LengthMismatch {
+                left_name: "x_m",
+                left: x_m.len(),
+                right_name: "z_m",
+                right: z_m.len(),
+            });
+        }
+        super::check_signal(&z_m, 2)?;
+        check_finite(&x_m)?;
+        if let Some(i) = (1..x_m.len()).find(|&i| x_m[i] <= x_m[i - 1]) {
+            return Err(SignalError::NotIncreasing {
+                name: "x_m",
+                index: i,
+            });
+        }
+        let m = natural_spline_second_derivatives(&x_m, &z_m);
+        Ok(Self {
+            x_m,
+            z_m,
+            m,
+            uniform: None,
+        })
+    }
+
+    /// Reads a measured profile from a CSV file with header `x_m,z_m` (metres, `z`
+    /// positive upward). `x` must be strictly increasing; spacing may be non-uniform (the
+    /// spline goes through the points as given, no resampling).
+    ///
+    /// # Errors
+    /// [`SignalError::Csv`] naming the file and the 1-based line: unreadable file, wrong
+    /// header, a row without exactly two numeric fields, a non-finite value, `x` not
+    /// strictly increasing, or fewer than two rows.
+    pub fn from_csv(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let err = |line: u64, message: String| SignalError::Csv {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_path(path)
+            .map_err(|e| err(0, format!("failed to open ({e})")))?;
+        let header = reader
+            .headers()
+            .map_err(|e| err(1, format!("failed to read header ({e})")))?
+            .clone();
+        if header.len() != 2 || &header[0] != "x_m" || &header[1] != "z_m" {
+            return Err(err(
+                1,
+                format!(
+                    "expected header `x_m,z_m`, found `{}`",
+                    header.iter().collect::<Vec<_>>().join(",")
+                ),
+            ));
+        }
+        let mut x_m = Vec::new();
+        let mut z_m = Vec::new();
+        for record in reader.records() {
+            let record = record.map_err(|e| {
+                let line = e.position().map_or(0, csv::Position::line);
+                err(line, format!("failed to read row ({e})"))
+            })?;
+            let line = record.position().map_or(0, csv::Position::line);
+            if record.len() != 2 {
+                return Err(err(
+                    line,
+                    format!("expected 2 fields, found {}", record.len()),
+                ));
+            }
+            let parse = |i: usize, name: &str| -> Result<f64> {
+                let v: f64 = record[i]
+                    .parse()
+                    .map_err(|_| err(line, format!("{name} `{}` is not a number", &record[i])))?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(err(line, format!("{name} `{}` is not finite", &record[i])))
+                }
+            };
+            let x = parse(0, "x_m")?;
+            let z = parse(1, "z_m")?;
+            if let Some(&prev) = x_m.last() {
+                if x <= prev {
+                    return Err(err(
+                        line,
+                        format!("x_m = {x} is not greater than the previous x_m = {prev} (x must be strictly increasing)"),
+                    ));
+                }
+            }
+            x_m.push(x);
+            z_m.push(z);
+        }
+        if x_m.len() < 2 {
+            return Err(err(
+                0,
+                format!("needs at least 2 data rows, found {}", x_m.len()),
+            ));
+        }
+        Self::from_points(x_m, z_m)
+    }
+
+    /// First knot, m.
+    #[must_use]
+    pub fn x_start_m(&self) -> f64 {
+        self.x_m[0]
+    }
+
+    /// Last knot, m.
+    #[must_use]
+    pub fn x_end_m(&self) -> f64 {
+        self.x_m[self.x_m.len() - 1]
+    }
+
+    /// Knot positions, m.
+    #[must_use]
+    pub fn x_m(&self) -> &[f64] {
+        &self.x_m
+    }
+
+    /// Elevations at the knots, m (positive upward).
+    #[must_use]
+    pub fn z_m(&self) -> &[f64] {
+        &self.z_m
+    }
+
+    /// Uniform spacing, if the profile was built from uniform samples.
+    #[must_use]
+    pub fn dx_m(&self) -> Option<f64> {
+        self.uniform.map(|(_, dx)| dx)
+    }
+
+    /// Whether `x_m` lies inside `[x_start_m, x_end_m]`.
+    #[must_use]
+    pub fn contains(&self, x_m: f64) -> bool {
+        x_m >= self.x_start_m() && x_m <= self.x_end_m()
+    }
+
+    /// RMS elevation about zero (not about the mean), m, by the trapezoid rule over the
+    /// knots: `[∫z² dx / (x_end − x_start)]^½`. For uniform samples that is the plain
+    /// sample RMS with half weight on the two end samples.
+    #[must_use]
+    pub fn rms_m(&self) -> f64 {
+        let integral: f64 = self
+            .x_m
+            .windows(2)
+            .zip(self.z_m.windows(2))
+            .map(|(x, z)| 0.5 * (z[0] * z[0] + z[1] * z[1]) * (x[1] - x[0]))
+            .sum();
+        (integral / (self.x_end_m() - self.x_start_m())).sqrt()
+    }
+
+    /// Elevation, slope and curvature at `x_m` from the spline. Outside the sampled range
+    /// the result is clamped (end elevation, zero slope and curvature); NaN gives NaN.
+    #[must_use]
+    pub fn eval(&self, x_m: f64) -> ProfilePoint {
+        let n = self.x_m.len();
+        if x_m < self.x_m[0] {
+            return self.clamped(0);
+        }
+        if x_m > self.x_m[n - 1] {
+            return self.clamped(n - 1);
+        }
+        let i = match self.uniform {
+            Some((x0, dx)) => ((x_m - x0) / dx).floor().max(0.0) as usize,
+            None => self.x_m.partition_point(|&k| k <= x_m).saturating_sub(1),
+        }
+        .min(n - 2);
+        let (x0, x1) = (self.x_m[i], self.x_m[i + 1]);
+        let (z0, z1) = (self.z_m[i], self.z_m[i + 1]);
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        let h = x1 - x0;
+        let a = x1 - x_m;
+        let b = x_m - x0;
+        ProfilePoint {
+            z_m: m0 * a * a * a / (6.0 * h)
+                + m1 * b * b * b / (6.0 * h)
+                + (z0 / h - m0 * h / 6.0) * a
+                + (z1 / h - m1 * h / 6.0) * b,
+            slope: -m0 * a * a / (2.0 * h) + m1 * b * b / (2.0 * h) + (z1 - z0) / h
+                - (m1 - m0) * h / 6.0,
+            curvature_per_m: (m0 * a + m1 * b) / h,
+        }
+    }
+
+    fn clamped(&self, i: usize) -> ProfilePoint {
+        ProfilePoint {
+            z_m: self.z_m[i],
+            slope: 0.0,
+            curvature_per_m: 0.0,
+        }
+    }
+}
+
+/// Second derivatives of the natural cubic spline through `(x, z)` (n ≥ 2), by the
+/// Thomas algorithm on the standard tridiagonal system
+/// `h_{i−1}M_{i−1} + 2(h_{i−1}+h_i)M_i + h_i M_{i+1} = 6[(z_{i+1}−z_i)/h_i − (z_i−z_{i−1})/h_{i−1}]`,
+/// `M_0 = M_{n−1} = 0` (de Boor, *A Practical Guide to Splines*, ch. IV).
+fn natural_spline_second_derivatives(x: &[f64], z: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    let mut m = vec![0.0; n];
+    if n < 3 {
+        return m;
+    }
+    let k = n - 2; // unknowns M_1 ..= M_{n-2}
+    let mut diag = vec![0.0; k];
+    let mut upper = vec![0.0; k];
+    let mut rhs = vec![0.0; k];
+    for j in 0..k {
+        let i = j + 1;
+        let h0 = x[i] - x[i - 1];
+        let h1 = x[i + 1] - x[i];
+        diag[j] = 2.0 * (h0 + h1);
+        upper[j] = h1;
+        rhs[j] = 6.0 * ((z[i + 1] - z[i]) / h1 - (z[i] - z[i - 1]) / h0);
+    }
+    // Forward elimination; sub-diagonal element of row j is h_{j} = x[j+1] - x[j].
+    for j in 1..k {
+        let lower = x[j + 1] - x[j];
+        let w = lower / diag[j - 1];
+        diag[j] -= w * upper[j - 1];
+        rhs[j] -= w * rhs[j - 1];
+    }
+    m[k] = rhs[k - 1] / diag[k - 1];
+    for j in (0..k - 1).rev() {
+        m[j + 1] = (rhs[j] - upper[j] * m[j + 2]) / diag[j];
+    }
+    m
+}
