@@ -74,7 +74,7 @@ pub struct Summary {
     pub dt_s: f64,
     /// Structural degrees of freedom.
     pub structure_dofs: usize,
-    /// Vehicle degrees of freedom (after the wheelsets are tied to the rail).
+    /// Vehicle degrees of freedom (bodies and wheelsets).
     pub vehicle_dofs: usize,
     /// Sign convention of displacements and accelerations.
     pub sign_convention: &'static str,

@@ -267,6 +267,42 @@ impl LdlBand {
         }
     }
 
+    /// Solves `A·x = b` in place like [`LdlBand::solve_in_place`], using `scratch` (any
+    /// length; resized to `n + b`) as a zero-padded copy so that every row's inner loop has
+    /// the fixed length `b` (rows near the top read stored zeros instead of branching). Same
+    /// result to round-off, about twice as fast for small bandwidths.
+    pub fn solve_in_place_padded(&self, x: &mut [f64], scratch: &mut Vec<f64>) {
+        assert_eq!(x.len(), self.n);
+        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
+        scratch.clear();
+        scratch.resize(n + bw, 0.0);
+        scratch[bw..].copy_from_slice(x);
+        let xp = scratch.as_mut_slice();
+        for i in 0..n {
+            let row = &self.l[i * w..i * w + bw];
+            let (head, tail) = xp.split_at_mut(bw + i);
+            let prev = &head[i..i + bw];
+            let mut s = tail[0];
+            for k in 0..bw {
+                s -= row[k] * prev[k];
+            }
+            tail[0] = s;
+        }
+        for (xi, di) in xp[bw..].iter_mut().zip(&self.d) {
+            *xi /= di;
+        }
+        for i in (0..n).rev() {
+            let row = &self.l[i * w..i * w + bw];
+            let (head, tail) = xp.split_at_mut(bw + i);
+            let xi = tail[0];
+            let prev = &mut head[i..i + bw];
+            for k in 0..bw {
+                prev[k] -= row[k] * xi;
+            }
+        }
+        x.copy_from_slice(&xp[bw..]);
+    }
+
     /// Smallest and largest pivot of `D`, a cheap conditioning indicator.
     #[must_use]
     pub fn pivot_range(&self) -> (f64, f64) {
@@ -320,6 +356,21 @@ mod tests {
     }
 
     #[test]
+    fn padded_solve_equals_plain_solve() {
+        let a = spd(41, 6);
+        let f = a.factor().unwrap();
+        let b: Vec<f64> = (0..41).map(|i| (i as f64 * 0.7).cos()).collect();
+        let mut x1 = b.clone();
+        let mut x2 = b.clone();
+        let mut scratch = Vec::new();
+        f.solve_in_place(&mut x1);
+        f.solve_in_place_padded(&mut x2, &mut scratch);
+        for (p, q) in x1.iter().zip(&x2) {
+            assert!((p - q).abs() <= 1e-14 * p.abs().max(1.0), "{p} vs {q}");
+        }
+    }
+
+    #[test]
     fn indefinite_matrix_is_reported() {
         let mut a = SymBand::zeros(3, 1);
         a.add(0, 0, 1.0);
@@ -330,5 +381,73 @@ mod tests {
             a.factor(),
             Err(BandError::NonPositivePivot { index: 1, .. })
         ));
+    }
+}
+
+/// Two symmetric band matrices of the same half-bandwidth stored as full rows side by side,
+/// for the fused product `A·x + B·y` that forms the Newmark right-hand side `M·ũa + C·ũv` in
+/// one pass. Each row holds `2b + 1` entries centred on the diagonal; the inputs are padded
+/// with `b` zeros at each end so the inner loop has a fixed length and no branches.
+#[derive(Debug, Clone)]
+pub struct FusedPair {
+    n: usize,
+    bw: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl FusedPair {
+    /// Copies `a` and `b` (orders must agree) into full-row storage.
+    #[must_use]
+    pub fn new(a: &SymBand, b: &SymBand) -> Self {
+        assert_eq!(a.n, b.n, "matrix orders differ");
+        let n = a.n;
+        let bw = a.bw.max(b.bw);
+        let w = 2 * bw + 1;
+        let mut fa = vec![0.0; n * w];
+        let mut fb = vec![0.0; n * w];
+        for i in 0..n {
+            for k in 0..w {
+                let j = i as isize + k as isize - bw as isize;
+                if j >= 0 && (j as usize) < n {
+                    fa[i * w + k] = a.get(i, j as usize);
+                    fb[i * w + k] = b.get(i, j as usize);
+                }
+            }
+        }
+        Self {
+            n,
+            bw,
+            a: fa,
+            b: fb,
+        }
+    }
+
+    /// Padding each input vector needs on both sides.
+    #[must_use]
+    pub fn padding(&self) -> usize {
+        self.bw
+    }
+
+    /// `out = A·x + B·y`, with `x_pad`, `y_pad` of length `n + 2b` holding `x`, `y` at
+    /// offset `b` and zeros in the padding.
+    pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
+        let w = 2 * self.bw + 1;
+        assert!(
+            x_pad.len() == self.n + 2 * self.bw
+                && y_pad.len() == x_pad.len()
+                && out.len() == self.n
+        );
+        for (i, o) in out.iter_mut().enumerate() {
+            let ra = &self.a[i * w..i * w + w];
+            let rb = &self.b[i * w..i * w + w];
+            let xs = &x_pad[i..i + w];
+            let ys = &y_pad[i..i + w];
+            let mut acc = 0.0;
+            for k in 0..w {
+                acc += ra[k] * xs[k] + rb[k] * ys[k];
+            }
+            *o = acc;
+        }
     }
 }

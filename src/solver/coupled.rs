@@ -38,7 +38,7 @@ use super::profile::RailProfile;
 use super::vehicle::{Consist, UnitKind};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
-use crate::fe::band::LdlBand;
+use crate::fe::band::{FusedPair, LdlBand};
 use crate::fe::beam::{dot4, Shape};
 use crate::fe::{factor_error, Structure};
 
@@ -50,6 +50,8 @@ pub struct CoupledSystem<'a> {
     newmark: Newmark,
     c: NewmarkCoefficients,
     a_s: LdlBand,
+    /// `M` and `C` fused for the right-hand side.
+    mc: FusedPair,
     /// Receptance table among running-beam DOFs (row-major `nr × nr`).
     r_table: Vec<f64>,
     nr: usize,
@@ -313,6 +315,7 @@ impl<'a> CoupledSystem<'a> {
             newmark,
             c,
             a_s,
+            mc: FusedPair::new(&structure.mass, &structure.damping),
             r_table,
             nr,
             local,
@@ -363,8 +366,8 @@ impl<'a> CoupledSystem<'a> {
             StepInputs {
                 speed_m_per_s: 0.0,
                 front_x_m,
-                ua: &zeros_s,
                 uv: &zeros_s,
+                padded: None,
                 qa: &zeros_v,
                 qv: &zeros_v,
                 wheel_static_load_n: &static_loads,
@@ -426,8 +429,10 @@ impl<'a> CoupledSystem<'a> {
         let mut q = self.initial_vehicle_state(profile, front0);
         let mut qd = vec![0.0; nq];
         let mut qdd = vec![0.0; nq];
-        let mut ua = vec![0.0; n];
-        let mut uv = vec![0.0; n];
+        // Predictors ũa, ũv, padded for the fused M/C product (interior at offset `pad`).
+        let pad = self.mc.padding();
+        let mut ua = vec![0.0; n + 2 * pad];
+        let mut uv = vec![0.0; n + 2 * pad];
         let mut qa = vec![0.0; nq];
         let mut qv = vec![0.0; nq];
         let mut ws = Workspace::new(n, nq, nw);
@@ -481,8 +486,8 @@ impl<'a> CoupledSystem<'a> {
         for step in 1..=steps {
             let t = step as f64 * dt;
             for i in 0..n {
-                ua[i] = c.a0 * u[i] + c.a2 * ud[i] + c.a3 * udd[i];
-                uv[i] = c.a1 * u[i] + c.a4 * ud[i] + c.a5 * udd[i];
+                ua[pad + i] = c.a0 * u[i] + c.a2 * ud[i] + c.a3 * udd[i];
+                uv[pad + i] = c.a1 * u[i] + c.a4 * ud[i] + c.a5 * udd[i];
             }
             for i in 0..nq {
                 qa[i] = c.a0 * q[i] + c.a2 * qd[i] + c.a3 * qdd[i];
@@ -493,8 +498,8 @@ impl<'a> CoupledSystem<'a> {
                 StepInputs {
                     speed_m_per_s,
                     front_x_m: front0 + speed_m_per_s * t,
-                    ua: &ua,
-                    uv: &uv,
+                    uv: &uv[pad..pad + n],
+                    padded: Some((&ua, &uv)),
                     qa: &qa,
                     qv: &qv,
                     wheel_static_load_n: &static_loads,
@@ -606,10 +611,9 @@ impl<'a> CoupledSystem<'a> {
         let v = inp.speed_m_per_s;
         let beam = s.running_beam();
         // Structure right-hand side f_s = M·ũa + C·ũv.
-        ws.b.fill(0.0);
-        if inp.structure_inertia {
-            s.mass.mul_vec_add(1.0, inp.ua, &mut ws.b);
-            s.damping.mul_vec_add(1.0, inp.uv, &mut ws.b);
+        match inp.padded {
+            Some((ua, uv)) if inp.structure_inertia => self.mc.mul2(ua, uv, &mut ws.b),
+            _ => ws.b.fill(0.0),
         }
         // Vehicle right-hand side f_v = M_v·q̃a + C_v·q̃v (+ extra).
         for (ui, unit) in consist.units.iter().enumerate() {
@@ -700,7 +704,8 @@ impl<'a> CoupledSystem<'a> {
         }
         // y = A⁻¹·b.
         ws.u_new.copy_from_slice(&ws.b);
-        self.a_s.solve_in_place(&mut ws.u_new);
+        self.a_s
+            .solve_in_place_padded(&mut ws.u_new, &mut ws.scratch);
         let r = ws.on.len();
         if r > 0 {
             self.woodbury(ws, beam);
@@ -806,20 +811,17 @@ impl<'a> CoupledSystem<'a> {
         lu_solve_in_place(&mut ws.cap, &mut ws.zy, r);
         // u₊ = y − A⁻¹·(U·s).
         ws.corr.fill(0.0);
-        let mut first = usize::MAX;
         for (k, ob) in ws.on.iter().enumerate() {
             for (j, d) in beam.element_dofs(ob.elem).iter().enumerate() {
                 if let Some(i) = d {
                     ws.corr[*i] += ws.zy[k] * ob.n[j];
-                    first = first.min(*i);
                 }
             }
         }
-        if first != usize::MAX {
-            self.a_s.solve_sparse_rhs_in_place(&mut ws.corr, first);
-            for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
-                *u -= c;
-            }
+        self.a_s
+            .solve_in_place_padded(&mut ws.corr, &mut ws.scratch);
+        for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
+            *u -= c;
         }
     }
 }
@@ -828,7 +830,6 @@ impl<'a> CoupledSystem<'a> {
 struct StepInputs<'a> {
     speed_m_per_s: f64,
     front_x_m: f64,
-    ua: &'a [f64],
     uv: &'a [f64],
     qa: &'a [f64],
     qv: &'a [f64],
@@ -836,11 +837,14 @@ struct StepInputs<'a> {
     extra_vehicle_load: Option<&'a [f64]>,
     profile: &'a dyn RailProfile,
     structure_inertia: bool,
+    /// `ua`, `uv` padded for [`FusedPair::mul2`].
+    padded: Option<(&'a [f64], &'a [f64])>,
 }
 
 /// Scratch memory of the step solve, reused every step.
 struct Workspace {
     b: Vec<f64>,
+    scratch: Vec<f64>,
     u_new: Vec<f64>,
     corr: Vec<f64>,
     fv: Vec<f64>,
@@ -861,6 +865,7 @@ impl Workspace {
     fn new(n: usize, nq: usize, nw: usize) -> Self {
         Self {
             b: vec![0.0; n],
+            scratch: Vec::new(),
             u_new: vec![0.0; n],
             corr: vec![0.0; n],
             fv: vec![0.0; nq],
