@@ -27,6 +27,7 @@
 #![deny(missing_docs)]
 
 pub mod analytical;
+pub mod assess;
 pub mod codes;
 pub mod error;
 pub mod fe;

@@ -17,7 +17,6 @@ use spancheck::{simulate, Error};
 /// Exit status: every check passed / the job succeeded.
 pub const EXIT_OK: u8 = 0;
 /// Exit status: at least one check failed.
-#[allow(dead_code)] // returned by `assess`; `codes check` reports it through the library
 pub const EXIT_FAIL: u8 = 1;
 /// Exit status: bad input or usage.
 pub const EXIT_INPUT: u8 = 2;
@@ -41,9 +40,44 @@ enum Command {
     Modes(ModesArgs),
     /// One time-domain run of a train over a bridge at one speed.
     Simulate(SimulateArgs),
+    /// The main job: speed sweep of every bridge, verdicts per rule, maximum permissible speed.
+    /// Exit 0 when every bridge passes at its proposed speed, 1 when any fails, 2 on bad
+    /// input, 3 on internal error.
+    Assess(AssessArgs),
     /// Rule tables: validate them and run their golden examples, or list their rules.
     #[command(subcommand)]
     Codes(CodesCommand),
+}
+
+#[derive(Debug, Args)]
+struct AssessArgs {
+    /// Inventory file (TOML).
+    inventory: PathBuf,
+    /// Output directory (results.json and one CSV per bridge).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Directory of rule tables.
+    #[arg(long, default_value = "codes")]
+    codes: PathBuf,
+    /// Output formats (comma-separated). Only json is available yet; html and pdf reports
+    /// are open work.
+    #[arg(long, default_value = "json", value_delimiter = ',')]
+    format: Vec<String>,
+    /// Speed grid FROM:TO:STEP in m/s (default: the inventory's [sweep]).
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    speeds: Option<String>,
+    /// Track classes (comma-separated ids, or none).
+    #[arg(long, value_delimiter = ',')]
+    tracks: Option<Vec<String>>,
+    /// Rule sets to apply (code ids or table file stems; default: the inventory's, else all).
+    #[arg(long, value_delimiter = ',')]
+    rule_sets: Option<Vec<String>>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -173,6 +207,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Modes(a) => cmd_modes(&a),
         Command::Simulate(a) => cmd_simulate(&a),
+        Command::Assess(a) => cmd_assess(&a),
         Command::Codes(c) => {
             let out = match &c {
                 CodesCommand::Check { dir } => spancheck::codes::run_check(dir),
@@ -311,13 +346,148 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
     Ok(EXIT_OK)
 }
 
+fn parse_speeds(s: &str) -> anyhow::Result<(f64, f64, f64)> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let bad = || {
+        Error::Usage(format!(
+            "--speeds expects FROM:TO:STEP in m/s, e.g. 2:110:2, got {s:?}"
+        ))
+    };
+    if parts.len() != 3 {
+        return Err(bad().into());
+    }
+    let p = |x: &str| x.trim().parse::<f64>().map_err(|_| bad());
+    Ok((p(parts[0])?, p(parts[1])?, p(parts[2])?))
+}
+
+fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
+    for f in &a.format {
+        if f != "json" {
+            return Err(Error::Usage(format!(
+                "--format {f}: only json is available in this version (HTML and PDF reports are not built yet)"
+            ))
+            .into());
+        }
+    }
+    let inv = inventory::load(&a.inventory)?;
+    let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
+    let overrides = spancheck::assess::Overrides {
+        speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
+        tracks: a.tracks.clone(),
+        rule_sets: a.rule_sets.clone(),
+    };
+    let bar = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some(0),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} assess [{bar:30}] {pos}/{len} runs  {per_sec}  eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        b
+    };
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs.unwrap_or(0))
+        .build()
+        .context("failed to start worker threads")?;
+    let results =
+        pool.install(|| spancheck::assess::assess(&inv, &codes, &overrides, &progress))?;
+    bar.finish_and_clear();
+    std::fs::create_dir_all(&a.out).map_err(|source| Error::Io {
+        action: "create",
+        path: a.out.clone(),
+        source,
+    })?;
+    for b in &results.bridges {
+        let path = a.out.join(format!("{}.csv", b.id));
+        write_atomically(&path, |w| {
+            spancheck::assess::AssessResults::write_bridge_csv(b, w)
+        })?;
+    }
+    let json = serde_json::to_string_pretty(&results)? + "\n";
+    write_atomically(&a.out.join("results.json"), |w| {
+        w.write_all(json.as_bytes())
+    })?;
+    emit(&summary_table(&results))?;
+    Ok(if results.all_pass() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
+}
+
+fn summary_table(r: &spancheck::assess::AssessResults) -> String {
+    let mut s = format!(
+        "{:<14} {:>7} {:>8} {:<22} {:>8} {:>10} {:>8} {:>9} {:>9} {:<26} {}\n",
+        "bridge",
+        "span m",
+        "f1 Hz",
+        "resonance v m/s (n)",
+        "max I",
+        "deck m/s²",
+        "max Wz",
+        "prop km/h",
+        "perm km/h",
+        "governing rule",
+        "verdict"
+    );
+    for b in &r.bridges {
+        let res: Vec<String> = b
+            .predicted_resonances
+            .iter()
+            .take(3)
+            .map(|p| format!("{:.1}({})", p.speed_m_per_s, p.n))
+            .collect();
+        let m = |k: &str| {
+            b.maxima
+                .get(k)
+                .map_or_else(|| "-".to_string(), |x| format!("{:.3}", x.value))
+        };
+        s += &format!(
+            "{:<14} {:>7.2} {:>8.3} {:<22} {:>8} {:>10} {:>8} {:>9.1} {:>9} {:<26} {}\n",
+            b.id,
+            b.span_m,
+            b.frequencies_hz[0],
+            res.join(" "),
+            m("impact_factor"),
+            m("deck_acceleration_filtered_m_per_s2"),
+            m("sperling_wz"),
+            b.proposed_speed_kmh,
+            b.permissible_speed_kmh
+                .map_or_else(|| "none".to_string(), |v| format!("{v:.1}")),
+            b.governing_rule.as_deref().unwrap_or("-"),
+            b.verdict.to_uppercase(),
+        );
+    }
+    s += &format!(
+        "{} bridges: {} pass, {} fail at the proposed speed\n",
+        r.bridges.len(),
+        r.bridges_passed,
+        r.bridges_failed
+    );
+    s
+}
+
 /// Writes a file through a temporary sibling and a rename, so that no truncated file is ever
 /// left under the final name.
 fn write_atomically(
     path: &std::path::Path,
     f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp");
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+    ));
     let file = std::fs::File::create(&tmp).map_err(|source| Error::Io {
         action: "create",
         path: tmp.clone(),

@@ -11,8 +11,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::{
-    Analysis, Bridge, CoachParams, Inventory, TrackClass, TrackFoundationBasis, Train, TrainCoach,
-    Vehicle,
+    Analysis, Bridge, CoachParams, Inventory, SiteConditions, Sweep, TrackClass,
+    TrackFoundationBasis, Train, TrainCoach, Vehicle,
 };
 use crate::error::{line_col, Error, InputError, Result};
 
@@ -31,6 +31,24 @@ struct RawInventory {
     trains: Vec<Spanned<RawTrain>>,
     #[serde(default, rename = "track")]
     tracks: Vec<Spanned<RawTrack>>,
+    #[serde(default)]
+    sweep: Option<Spanned<RawSweep>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    speed_min_m_per_s: Option<Spanned<f64>>,
+    speed_max_m_per_s: Option<Spanned<f64>>,
+    speed_step_m_per_s: Option<Spanned<f64>>,
+    tracks: Option<Spanned<Vec<Spanned<String>>>>,
+    train: Option<Spanned<String>>,
+    model: Option<Spanned<String>>,
+    irregularity_class: Option<Spanned<i64>>,
+    seeds: Option<Spanned<Vec<Spanned<i64>>>>,
+    rule_sets: Option<Spanned<Vec<Spanned<String>>>>,
+    proposed_speed_kmh: Option<Spanned<f64>>,
+    resonance_refinement: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -60,6 +78,19 @@ struct RawBridge {
     mass_per_length_kg_per_m: Spanned<f64>,
     damping_ratio: Spanned<f64>,
     element_length_m: Option<Spanned<f64>>,
+    line: Option<String>,
+    chainage_km: Option<Spanned<f64>>,
+    current_speed_kmh: Option<Spanned<f64>>,
+    proposed_speed_kmh: Option<Spanned<f64>>,
+    girder_spacing_m: Option<Spanned<f64>>,
+    track_type: Option<Spanned<String>>,
+    track_maintenance: Option<Spanned<String>>,
+    comfort_level: Option<Spanned<String>>,
+    gb10070_zone: Option<Spanned<String>>,
+    gb10070_period: Option<Spanned<String>>,
+    fta_land_use: Option<Spanned<String>>,
+    fta_event_frequency: Option<Spanned<String>>,
+    fta_curve: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -256,6 +287,7 @@ pub fn parse(path: &Path, src: &str) -> Result<Inventory> {
             "the inventory holds no [[bridge]] table".into(),
         ));
     }
+    let sweep = validate_sweep(&cx, raw.sweep.as_ref(), &tracks, &trains)?;
     let meta = raw.inventory.unwrap_or(RawMeta {
         name: None,
         description: None,
@@ -269,7 +301,162 @@ pub fn parse(path: &Path, src: &str) -> Result<Inventory> {
         vehicles,
         trains,
         tracks,
+        sweep,
     })
+}
+
+fn strings(v: &Spanned<Vec<Spanned<String>>>) -> Vec<(String, usize)> {
+    v.get_ref()
+        .iter()
+        .map(|s| (s.get_ref().clone(), s.span().start))
+        .collect()
+}
+
+fn validate_sweep(
+    cx: &Ctx<'_>,
+    raw: Option<&Spanned<RawSweep>>,
+    tracks: &[TrackClass],
+    trains: &[Train],
+) -> Result<Sweep> {
+    let mut s = Sweep {
+        tracks: tracks.iter().map(|t| t.id.clone()).collect(),
+        ..Sweep::default()
+    };
+    let Some(raw) = raw else { return Ok(s) };
+    let r = raw.get_ref();
+    let o = "sweep";
+    if let Some(v) = &r.speed_min_m_per_s {
+        s.speed_min_m_per_s = cx.num(v, "speed_min_m_per_s", o, 0.5, 200.0, "m/s")?;
+    }
+    if let Some(v) = &r.speed_max_m_per_s {
+        s.speed_max_m_per_s = cx.num(v, "speed_max_m_per_s", o, 0.5, 200.0, "m/s")?;
+    }
+    if let Some(v) = &r.speed_step_m_per_s {
+        s.speed_step_m_per_s = cx.num(v, "speed_step_m_per_s", o, 0.01, 100.0, "m/s")?;
+    }
+    if s.speed_max_m_per_s < s.speed_min_m_per_s {
+        return Err(cx.err_at(
+            Some(raw.span().start),
+            "sweep.speed_max_m_per_s".into(),
+            format!(
+                "speed_max_m_per_s ({}) is below speed_min_m_per_s ({})",
+                s.speed_max_m_per_s, s.speed_min_m_per_s
+            ),
+        ));
+    }
+    if let Some(v) = &r.tracks {
+        let mut list = Vec::new();
+        for (id, at) in strings(v) {
+            if id != "none" && !tracks.iter().any(|t| t.id == id) {
+                return Err(cx.err_at(
+                    Some(at),
+                    "sweep.tracks".into(),
+                    format!("no [[track]] with id {id:?} (or \"none\")"),
+                ));
+            }
+            list.push(id);
+        }
+        if list.is_empty() {
+            return Err(cx.err_at(
+                Some(v.span().start),
+                "sweep.tracks".into(),
+                "expected at least one track id".into(),
+            ));
+        }
+        s.tracks = list;
+    }
+    if s.tracks.is_empty() {
+        s.tracks = vec!["none".into()];
+    }
+    if let Some(t) = &r.train {
+        if !trains.iter().any(|x| &x.id == t.get_ref()) {
+            return Err(cx.err_at(
+                Some(t.span().start),
+                "sweep.train".into(),
+                format!("no [[train]] with id {:?}", t.get_ref()),
+            ));
+        }
+        s.train = Some(t.get_ref().clone());
+    }
+    if let Some(m) = &r.model {
+        s.model = match m.get_ref().as_str() {
+            "coach" | "sprung-mass" | "moving-force" => m.get_ref().clone(),
+            other => {
+                return Err(cx.err_at(
+                    Some(m.span().start),
+                    "sweep.model".into(),
+                    format!(
+                        "expected \"coach\", \"sprung-mass\" or \"moving-force\", got {other:?}"
+                    ),
+                ))
+            }
+        };
+    }
+    if let Some(c) = &r.irregularity_class {
+        s.irregularity_class = match *c.get_ref() {
+            0 => None,
+            n @ 1..=6 => Some(n as u8),
+            n => {
+                return Err(cx.err_at(
+                    Some(c.span().start),
+                    "sweep.irregularity_class".into(),
+                    format!("expected an FRA class 1–6, or 0 for a smooth rail, got {n}"),
+                ))
+            }
+        };
+    }
+    if let Some(v) = &r.seeds {
+        let mut seeds = Vec::new();
+        for x in v.get_ref() {
+            let n = *x.get_ref();
+            if n < 0 {
+                return Err(cx.err_at(
+                    Some(x.span().start),
+                    "sweep.seeds".into(),
+                    format!("expected a non-negative integer seed, got {n}"),
+                ));
+            }
+            seeds.push(n as u64);
+        }
+        if seeds.is_empty() {
+            return Err(cx.err_at(
+                Some(v.span().start),
+                "sweep.seeds".into(),
+                "expected at least one seed".into(),
+            ));
+        }
+        s.seeds = seeds;
+    }
+    if let Some(v) = &r.rule_sets {
+        s.rule_sets = Some(strings(v).into_iter().map(|x| x.0).collect());
+    }
+    if let Some(v) = &r.proposed_speed_kmh {
+        s.proposed_speed_kmh = Some(cx.num(v, "proposed_speed_kmh", o, 1.0, 700.0, "km/h")?);
+    }
+    if let Some(b) = r.resonance_refinement {
+        s.resonance_refinement = b;
+    }
+    Ok(s)
+}
+
+/// Allowed values of a categorical bridge key (the rule tables' selectors).
+fn choice(
+    cx: &Ctx<'_>,
+    v: &Option<Spanned<String>>,
+    key: &str,
+    owner: &str,
+    allowed: &[&str],
+    default: &str,
+) -> Result<String> {
+    match v {
+        None => Ok(default.to_string()),
+        Some(s) if allowed.contains(&s.get_ref().as_str()) => Ok(s.get_ref().clone()),
+        Some(s) => Err(cx.err_at(
+            Some(s.span().start),
+            format!("{owner}.{key}"),
+            format!("expected one of {allowed:?}, got {:?}", s.get_ref()),
+        )),
+    }
 }
 
 fn check_unique<'a>(
@@ -332,8 +519,119 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
         Some(v) => cx.num(v, "element_length_m", &o, 0.01, span_m / 2.0, "m")?,
         None => 0.5,
     };
+    let opt = |v: &Option<Spanned<f64>>,
+               key: &str,
+               lo: f64,
+               hi: f64,
+               unit: &str|
+     -> Result<Option<f64>> {
+        v.as_ref()
+            .map(|x| cx.num(x, key, &o, lo, hi, unit))
+            .transpose()
+    };
+    let site = SiteConditions {
+        track_type: choice(
+            cx,
+            &r.track_type,
+            "track_type",
+            &o,
+            &["ballasted", "direct_fastened"],
+            "ballasted",
+        )?,
+        track_maintenance: choice(
+            cx,
+            &r.track_maintenance,
+            "track_maintenance",
+            &o,
+            &["careful", "standard"],
+            "standard",
+        )?,
+        comfort_level: choice(
+            cx,
+            &r.comfort_level,
+            "comfort_level",
+            &o,
+            &["very_good", "good", "acceptable"],
+            "good",
+        )?,
+        gb10070_zone: choice(
+            cx,
+            &r.gb10070_zone,
+            "gb10070_zone",
+            &o,
+            &[
+                "special_residential",
+                "residential_cultural_educational",
+                "mixed_commercial",
+                "industrial",
+                "arterial_road",
+                "railway_trunk",
+            ],
+            "railway_trunk",
+        )?,
+        gb10070_period: choice(
+            cx,
+            &r.gb10070_period,
+            "gb10070_period",
+            &o,
+            &["day", "night"],
+            "night",
+        )?,
+        fta_land_use: choice(
+            cx,
+            &r.fta_land_use,
+            "fta_land_use",
+            &o,
+            &["category_1", "category_2", "category_3"],
+            "category_2",
+        )?,
+        fta_event_frequency: choice(
+            cx,
+            &r.fta_event_frequency,
+            "fta_event_frequency",
+            &o,
+            &["frequent", "occasional", "infrequent"],
+            "frequent",
+        )?,
+        fta_curve: choice(
+            cx,
+            &r.fta_curve,
+            "fta_curve",
+            &o,
+            &[
+                "workshop",
+                "office",
+                "residential_day",
+                "residential_night",
+                "vc_a",
+                "vc_b",
+                "vc_c",
+                "vc_d",
+                "vc_e",
+            ],
+            "residential_night",
+        )?,
+    };
     Ok(Bridge {
         name: r.name.clone(),
+        line: r.line.clone(),
+        chainage_km: opt(&r.chainage_km, "chainage_km", -1e5, 1e5, "km")?,
+        current_speed_kmh: opt(
+            &r.current_speed_kmh,
+            "current_speed_kmh",
+            1.0,
+            700.0,
+            "km/h",
+        )?,
+        proposed_speed_kmh: opt(
+            &r.proposed_speed_kmh,
+            "proposed_speed_kmh",
+            1.0,
+            700.0,
+            "km/h",
+        )?,
+        girder_spacing_m: opt(&r.girder_spacing_m, "girder_spacing_m", 0.3, 20.0, "m")?,
+        site,
         span_m,
         youngs_modulus_pa: cx.num(
             &r.youngs_modulus_pa,

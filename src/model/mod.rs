@@ -33,6 +33,91 @@ pub struct Inventory {
     pub trains: Vec<Train>,
     /// `[[track]]` tables, in file order.
     pub tracks: Vec<TrackClass>,
+    /// `[sweep]` settings of `assess` (defaults where absent).
+    pub sweep: Sweep,
+}
+
+/// The speed sweep of an assessment (`[sweep]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    /// Lowest speed, m/s (default 2, as the seed study).
+    pub speed_min_m_per_s: f64,
+    /// Highest speed, m/s (default 110).
+    pub speed_max_m_per_s: f64,
+    /// Grid step, m/s (default 2).
+    pub speed_step_m_per_s: f64,
+    /// Track class ids (or "none"); default all listed, or "none" if the file lists none.
+    pub tracks: Vec<String>,
+    /// Train id (default: the first train).
+    pub train: Option<String>,
+    /// Vehicle model name (default "coach").
+    pub model: String,
+    /// FRA irregularity class, `None` for a smooth rail (default 6, as the seed paper).
+    pub irregularity_class: Option<u8>,
+    /// Irregularity seeds (default `[1]`); several give a band.
+    pub seeds: Vec<u64>,
+    /// Rule sets (code ids or table file stems) to apply; `None`: all loaded.
+    pub rule_sets: Option<Vec<String>>,
+    /// Proposed line speed for bridges that do not state their own, km/h.
+    pub proposed_speed_kmh: Option<f64>,
+    /// Add speeds around every predicted resonance speed (default true).
+    pub resonance_refinement: bool,
+}
+
+impl Default for SiteConditions {
+    fn default() -> Self {
+        Self {
+            track_type: "ballasted".into(),
+            track_maintenance: "standard".into(),
+            comfort_level: "good".into(),
+            gb10070_zone: "railway_trunk".into(),
+            gb10070_period: "night".into(),
+            fta_land_use: "category_2".into(),
+            fta_event_frequency: "frequent".into(),
+            fta_curve: "residential_night".into(),
+        }
+    }
+}
+
+impl Default for Sweep {
+    fn default() -> Self {
+        Self {
+            speed_min_m_per_s: 2.0,
+            speed_max_m_per_s: 110.0,
+            speed_step_m_per_s: 2.0,
+            tracks: Vec::new(),
+            train: None,
+            model: "coach".into(),
+            irregularity_class: Some(6),
+            seeds: vec![1],
+            rule_sets: None,
+            proposed_speed_kmh: None,
+            resonance_refinement: true,
+        }
+    }
+}
+
+/// Site conditions of a bridge that select which limits apply (the rule tables' selectors).
+/// Defaults: ballasted track, standard maintenance, "good" comfort, GB 10070 railway-trunk zone
+/// at night, FTA category 2 (residences) with frequent events, residential-night criterion curve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SiteConditions {
+    /// `ballasted` or `direct_fastened`.
+    pub track_type: String,
+    /// `careful` or `standard` (EN 1991-2 Φ2/Φ3, Iranian good/other).
+    pub track_maintenance: String,
+    /// EN 1990 A2 comfort level: `very_good`, `good`, `acceptable`.
+    pub comfort_level: String,
+    /// GB 10070-88 zone.
+    pub gb10070_zone: String,
+    /// `day` or `night`.
+    pub gb10070_period: String,
+    /// FTA land-use category.
+    pub fta_land_use: String,
+    /// FTA event frequency.
+    pub fta_event_frequency: String,
+    /// FTA detailed-analysis criterion curve.
+    pub fta_curve: String,
 }
 
 impl Inventory {
@@ -81,8 +166,9 @@ impl Default for Analysis {
     }
 }
 
-/// A simply supported span (`[[bridge]]`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// A simply supported span (`[[bridge]]`). `Default` gives an empty id and zero properties,
+/// only useful as the base of a struct literal (`..Bridge::default()`) in code and tests.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct Bridge {
     /// Unique id.
     pub id: String,
@@ -100,6 +186,18 @@ pub struct Bridge {
     pub damping_ratio: f64,
     /// Target finite-element length, m (the count is the nearest integer).
     pub element_length_m: f64,
+    /// Line the bridge is on.
+    pub line: Option<String>,
+    /// Chainage, km.
+    pub chainage_km: Option<f64>,
+    /// Current line speed, km/h.
+    pub current_speed_kmh: Option<f64>,
+    /// Proposed line speed, km/h (else `[sweep] proposed_speed_kmh`).
+    pub proposed_speed_kmh: Option<f64>,
+    /// Centre-to-centre girder spacing, m (AREMA rocking effect).
+    pub girder_spacing_m: Option<f64>,
+    /// Site conditions selecting the applicable limits.
+    pub site: SiteConditions,
 }
 
 impl Bridge {

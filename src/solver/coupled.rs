@@ -419,7 +419,7 @@ impl<'a> CoupledSystem<'a> {
             .fold(0.0, f64::max);
         let front0 = x0 + first;
         let t_exit = (x1 + last - front0) / speed_m_per_s;
-        let steps = ((t_exit + super::free_vibration_tail_s(s.f1_hz)) / dt).ceil() as usize;
+        let steps = super::run_steps(t_exit, s.f1_hz, dt);
 
         let static_loads: Vec<f64> = consist.wheels.iter().map(|w| w.static_load_n).collect();
         let mut u = vec![0.0; n];

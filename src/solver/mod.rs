@@ -112,3 +112,15 @@ pub struct Stats {
 pub fn free_vibration_tail_s(f1_hz: f64) -> f64 {
     (2.0 / f1_hz).max(0.25)
 }
+
+/// Shortest record a run produces, s: the 1-s running-RMS metrics (ISO 2631 MTVV, FTA) need at
+/// least one full window, so a short fast crossing is extended with free vibration.
+pub const MIN_RECORD_S: f64 = 1.1;
+
+/// Number of steps of a run whose last axle leaves the structure at `t_exit_s`: the crossing,
+/// then [`free_vibration_tail_s`], and at least [`MIN_RECORD_S`] in all.
+#[must_use]
+pub fn run_steps(t_exit_s: f64, f1_hz: f64, dt_s: f64) -> usize {
+    let total = (t_exit_s + free_vibration_tail_s(f1_hz)).max(MIN_RECORD_S);
+    (total / dt_s).ceil() as usize
+}

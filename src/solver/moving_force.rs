@@ -93,7 +93,7 @@ pub fn run(
     let last = axles.iter().map(|a| a.offset_m).fold(0.0, f64::max);
     let front0 = x0 + first;
     let t_exit = (x1 + last - front0) / speed_m_per_s;
-    let steps = ((t_exit + super::free_vibration_tail_s(structure.f1_hz)) / dt).ceil() as usize;
+    let steps = super::run_steps(t_exit, structure.f1_hz, dt);
 
     let k_eff = structure
         .stiffness

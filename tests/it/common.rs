@@ -25,6 +25,7 @@ pub fn beam_25_28(element_length_m: f64, damping_ratio: f64) -> Bridge {
         mass_per_length_kg_per_m: 7492.0,
         damping_ratio,
         element_length_m,
+        ..Default::default()
     }
 }
 

@@ -19,6 +19,7 @@ fn bridge(span_m: f64, e: f64, i: f64, m: f64, h: f64) -> Bridge {
         mass_per_length_kg_per_m: m,
         damping_ratio: 0.02,
         element_length_m: h,
+        ..Default::default()
     }
 }
 

@@ -3,6 +3,7 @@
 //! Each verification module opens with its source, the test goal and the tolerance.
 
 mod analytical;
+mod assess;
 mod cli;
 mod codes;
 mod common;

@@ -98,6 +98,7 @@ fn bridge() -> Bridge {
         mass_per_length_kg_per_m: MB,
         damping_ratio: 0.0,
         element_length_m: 0.5,
+        ..Default::default()
     }
 }
 

@@ -1,0 +1,951 @@
+//! `assess`: the speed sweep of every bridge of an inventory, its verdicts and the maximum
+//! permissible speed.
+//!
+//! ## What is run
+//! The grid bridge × track class × speed × irregularity seed, every point a full coupled run
+//! ([`crate::solver::coupled`]) followed by its metrics ([`crate::metrics`]). The structure,
+//! its receptance table and the vehicle eliminations are built once per bridge and track
+//! class and shared by all speeds and seeds. Runs execute in parallel (rayon) and are collected
+//! in grid order, so the results are identical for any number of threads.
+//!
+//! ## Speeds
+//! The inventory's `[sweep]` grid (default 2–110 m/s in steps of 2 m/s, as the seed study),
+//! plus the bridge's proposed speed, plus — the **refinement rule** — for every predicted
+//! resonance speed `v_n = f1·Lc/n` inside the range, the speeds `v_n·(1 + k/100)` for
+//! k = −3 … 3. A resonance peak of a 2 %-damped span under a train of N coaches is about
+//! `v_n/(N·n)` wide (half-power), i.e. at least 1 % of `v_n` for the seed train at n ≤ 10, so
+//! 1 % spacing over ±3 % around each prediction cannot step over a peak even when the bare-span
+//! f1 is a few percent off the loaded one.
+//!
+//! ## Verdicts
+//! At each speed the metrics are enveloped over track classes and seeds (the maximum of each
+//! scalar, band-wise maximum of spectra) and every applicable rule of the selected rule sets
+//! is evaluated. Two built-in checks are added: a run that diverged or failed (`SPANCHECK-RUN`) and a
+//! wheel that lost contact (`SPANCHECK-CONTACT`) fail that speed — neither is ever reported as
+//! a normal-looking number. The **maximum permissible speed** is the highest swept speed up to
+//! which every applicable check passes at every swept speed; the **governing rule** is the
+//! failing check with the largest utilisation at the first failing speed. A bridge **passes**
+//! when every check passes at every swept speed up to its proposed speed.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::codes::{Codes, Context, Metrics, Quantity, Status};
+use crate::error::{Error, Result};
+use crate::fe::{modes, Structure};
+use crate::metrics::{self, RunMetrics};
+use crate::model::{Bridge, Inventory};
+use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+use crate::signal::profile::Profile;
+use crate::signal::resonance;
+use crate::simulate::{pick_train, windowed};
+use crate::solver::coupled::{CoupledResponse, CoupledSystem};
+use crate::solver::profile::Smooth;
+use crate::solver::vehicle::{Consist, VehicleModel};
+use crate::solver::{moving_force, static_ref, Newmark};
+
+/// Version of the `results.json` schema (see `docs/results-schema.md`).
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Overrides of the inventory's `[sweep]` (from the command line).
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// `(from, to, step)` in m/s.
+    pub speeds_m_per_s: Option<(f64, f64, f64)>,
+    /// Track class ids (or "none").
+    pub tracks: Option<Vec<String>>,
+    /// Rule sets (code ids or file stems).
+    pub rule_sets: Option<Vec<String>>,
+}
+
+/// One run of the grid.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// Track class id or "none".
+    pub track: String,
+    /// Speed, m/s.
+    pub speed_m_per_s: f64,
+    /// Irregularity seed (`None`: smooth rail).
+    pub seed: Option<u64>,
+    /// "ok", "contact_lost", "diverged" (the integration blew up) or "failed" (another error,
+    /// e.g. a metric that could not be computed).
+    pub status: &'static str,
+    /// Why the run diverged.
+    pub error: Option<String>,
+    /// Largest dynamic midspan displacement, m (positive downward).
+    pub max_midspan_displacement_m: Option<f64>,
+    /// Impact factor (seed Eq. 15).
+    pub impact_factor: Option<f64>,
+    /// Largest raw midspan deck acceleration, m/s².
+    pub max_deck_acceleration_m_per_s2: Option<f64>,
+    /// Smallest wheel–rail contact force, N.
+    pub min_contact_force_n: Option<f64>,
+    /// Time of the first contact loss, s.
+    pub contact_loss_time_s: Option<f64>,
+    /// Axle (from 0) of the first contact loss.
+    pub contact_loss_axle: Option<usize>,
+    /// Derived metrics.
+    pub metrics: Option<RunMetrics>,
+}
+
+/// A predicted resonance speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PredictedResonance {
+    /// Harmonic n of the dominant frequency n·v/Lc.
+    pub n: u32,
+    /// `f1·Lc/n`, m/s.
+    pub speed_m_per_s: f64,
+    /// Speed parameter S1 = v/(2·f1·L) at that speed.
+    pub s1: f64,
+}
+
+/// An observed peak of maximum midspan displacement versus speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObservedResonance {
+    /// Track class.
+    pub track: String,
+    /// Speed of the peak, m/s.
+    pub speed_m_per_s: f64,
+    /// Peak maximum midspan displacement, m.
+    pub max_midspan_displacement_m: f64,
+    /// Harmonic n of the matched prediction, if any is within 5 %.
+    pub matched_n: Option<u32>,
+}
+
+/// A rule's verdict at one speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RuleVerdict {
+    /// Rule id.
+    pub rule_id: String,
+    /// "pass", "fail" or "not_applicable".
+    pub status: &'static str,
+    /// Value of the quantity.
+    pub value: Option<f64>,
+    /// Limit (upper limit, or the violated bound).
+    pub limit: Option<f64>,
+    /// value/limit (see codes/README.md for ≥, range and dB rules).
+    pub utilisation: Option<f64>,
+    /// Reason when not applicable.
+    pub reason: Option<String>,
+}
+
+/// Verdicts at one speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedVerdicts {
+    /// Speed, m/s.
+    pub speed_m_per_s: f64,
+    /// Whether every applicable check passes.
+    pub all_pass: bool,
+    /// Every rule (applicable or not) and the built-in checks.
+    pub verdicts: Vec<RuleVerdict>,
+}
+
+/// The maximum of one metric over the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Maximum {
+    /// Value.
+    pub value: f64,
+    /// Speed where it occurs, m/s.
+    pub speed_m_per_s: f64,
+    /// Track class where it occurs.
+    pub track: String,
+}
+
+/// Everything about one bridge.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BridgeResult {
+    /// Bridge id.
+    pub id: String,
+    /// Name.
+    pub name: Option<String>,
+    /// Line.
+    pub line: Option<String>,
+    /// Chainage, km.
+    pub chainage_km: Option<f64>,
+    /// Span, m.
+    pub span_m: f64,
+    /// Current line speed, km/h.
+    pub current_speed_kmh: Option<f64>,
+    /// Proposed line speed, km/h.
+    pub proposed_speed_kmh: f64,
+    /// First three natural frequencies of the bare span, Hz.
+    pub frequencies_hz: Vec<f64>,
+    /// Exact maximum static midspan deflection of the train, m (per track class).
+    pub static_midspan_displacement_m: BTreeMap<String, f64>,
+    /// Predicted resonance speeds inside the swept range.
+    pub predicted_resonances: Vec<PredictedResonance>,
+    /// Observed peaks.
+    pub observed_resonances: Vec<ObservedResonance>,
+    /// Maximum over the sweep of each metric.
+    pub maxima: BTreeMap<String, Maximum>,
+    /// Every run, in grid order (track, speed, seed).
+    pub runs: Vec<RunResult>,
+    /// Verdicts at every swept speed.
+    pub speeds: Vec<SpeedVerdicts>,
+    /// Highest swept speed up to which every check passes, m/s (`None`: fails at the lowest).
+    pub permissible_speed_m_per_s: Option<f64>,
+    /// The same in km/h.
+    pub permissible_speed_kmh: Option<f64>,
+    /// The governing (first failing) check.
+    pub governing_rule: Option<String>,
+    /// Verdicts at the proposed speed.
+    pub at_proposed_speed: SpeedVerdicts,
+    /// "pass" or "fail" at the proposed speed.
+    pub verdict: &'static str,
+}
+
+/// Sweep settings as run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Settings {
+    /// Grid (before refinement), m/s.
+    pub speed_min_m_per_s: f64,
+    /// Grid end, m/s.
+    pub speed_max_m_per_s: f64,
+    /// Grid step, m/s.
+    pub speed_step_m_per_s: f64,
+    /// Resonance refinement on.
+    pub resonance_refinement: bool,
+    /// Track classes.
+    pub tracks: Vec<String>,
+    /// Train id.
+    pub train: String,
+    /// Vehicle model.
+    pub model: &'static str,
+    /// FRA irregularity class.
+    pub irregularity_class: Option<u8>,
+    /// Seeds.
+    pub seeds: Vec<u64>,
+    /// Rule sets applied (code ids).
+    pub rule_sets: Vec<String>,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Newmark β.
+    pub newmark_beta: f64,
+    /// Newmark γ.
+    pub newmark_gamma: f64,
+    /// Approach length, m.
+    pub approach_length_m: f64,
+}
+
+/// The `results.json` document.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AssessResults {
+    /// Schema version ([`SCHEMA_VERSION`]).
+    pub schema_version: u32,
+    /// spancheck version.
+    pub spancheck_version: &'static str,
+    /// Inventory name.
+    pub inventory_name: Option<String>,
+    /// Settings.
+    pub settings: Settings,
+    /// Bridges that passed at their proposed speed.
+    pub bridges_passed: usize,
+    /// Bridges that failed.
+    pub bridges_failed: usize,
+    /// Per bridge, in inventory order.
+    pub bridges: Vec<BridgeResult>,
+}
+
+impl AssessResults {
+    /// Whether every bridge passes at its proposed speed.
+    #[must_use]
+    pub fn all_pass(&self) -> bool {
+        self.bridges_failed == 0
+    }
+
+    /// Writes one bridge's metric-versus-speed table as CSV (header names quantity and unit).
+    ///
+    /// # Errors
+    /// Any error of the writer.
+    pub fn write_bridge_csv(b: &BridgeResult, w: &mut impl Write) -> std::io::Result<()> {
+        writeln!(
+            w,
+            "track,speed_m_per_s,speed_kmh,seed,status,max_midspan_displacement_m,impact_factor,\
+             max_deck_acceleration_m_per_s2,deck_acceleration_filtered_m_per_s2,max_carbody_acceleration_m_per_s2,\
+             sperling_wz,iso2631_wk_level_db,gb10070_vlz_db,fta_max_vdb,min_contact_force_n"
+        )?;
+        let f = |v: Option<f64>| v.map_or_else(String::new, |x| format!("{x:.6e}"));
+        for r in &b.runs {
+            let m = r.metrics.as_ref();
+            writeln!(
+                w,
+                "{},{:.3},{:.2},{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.track,
+                r.speed_m_per_s,
+                r.speed_m_per_s * 3.6,
+                r.seed.map_or_else(String::new, |s| s.to_string()),
+                r.status,
+                f(r.max_midspan_displacement_m),
+                f(r.impact_factor),
+                f(r.max_deck_acceleration_m_per_s2),
+                f(m.map(|m| m.deck_acceleration_filtered_m_per_s2)),
+                f(m.and_then(|m| m.max_carbody_acceleration_m_per_s2)),
+                f(m.and_then(|m| m.sperling_wz)),
+                f(m.map(|m| m.iso2631_wk_level_db)),
+                f(m.map(|m| m.gb10070_vlz_db)),
+                f(m.map(|m| m.fta_max_vdb)),
+                f(r.min_contact_force_n),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+fn model_of(name: &str) -> VehicleModel {
+    match name {
+        "moving-force" => VehicleModel::MovingForce,
+        "sprung-mass" => VehicleModel::SprungMass,
+        _ => VehicleModel::Coach,
+    }
+}
+
+/// The speeds assessed for one bridge: grid ∪ proposed ∪ refinement (see the module docs),
+/// ascending, de-duplicated to 1 mm/s.
+#[must_use]
+pub fn speed_list(
+    grid: (f64, f64, f64),
+    proposed: f64,
+    predicted: &[f64],
+    refine: bool,
+) -> Vec<f64> {
+    let (lo, hi, step) = grid;
+    let mut v = Vec::new();
+    let n = ((hi - lo) / step + 1e-9).floor() as usize;
+    for i in 0..=n {
+        v.push(lo + step * i as f64);
+    }
+    v.push(proposed);
+    if refine {
+        for &p in predicted {
+            for k in -3..=3 {
+                let s = p * (1.0 + f64::from(k) / 100.0);
+                if s >= lo && s <= hi {
+                    v.push(s);
+                }
+            }
+        }
+    }
+    let mut v: Vec<f64> = v
+        .into_iter()
+        .map(|x| (x * 1000.0).round() / 1000.0)
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// Runs the assessment. `progress` is called (from any thread) after every finished run with
+/// the number of runs done and the total.
+///
+/// # Errors
+/// Unknown ids in the sweep or overrides, a missing proposed speed, invalid settings, or a
+/// failure building a structure. A single run that diverges is a result, not an error.
+pub fn assess(
+    inv: &Inventory,
+    codes: &Codes,
+    overrides: &Overrides,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<AssessResults> {
+    let sw = &inv.sweep;
+    let train = pick_train(inv, sw.train.as_deref())?;
+    let model = model_of(&sw.model);
+    let grid = overrides.speeds_m_per_s.unwrap_or((
+        sw.speed_min_m_per_s,
+        sw.speed_max_m_per_s,
+        sw.speed_step_m_per_s,
+    ));
+    if !(grid.0 > 0.0 && grid.1 >= grid.0 && grid.2 > 0.0) {
+        return Err(Error::Usage(format!(
+            "speed range must satisfy 0 < FROM ≤ TO and STEP > 0 (m/s), got {}:{}:{}",
+            grid.0, grid.1, grid.2
+        )));
+    }
+    let tracks: Vec<String> = overrides
+        .tracks
+        .clone()
+        .unwrap_or_else(|| sw.tracks.clone());
+    for t in &tracks {
+        if t != "none" && inv.track(t).is_none() {
+            return Err(Error::Usage(format!(
+                "{}: no [[track]] with id {t:?} (known: {:?}, or \"none\")",
+                inv.path.display(),
+                inv.tracks.iter().map(|t| t.id.as_str()).collect::<Vec<_>>()
+            )));
+        }
+    }
+    let rule_ids: Vec<String> = match overrides.rule_sets.as_ref().or(sw.rule_sets.as_ref()) {
+        Some(ids) => ids.clone(),
+        None => codes
+            .select(&[])?
+            .iter()
+            .map(|s| s.code.id.clone())
+            .collect(),
+    };
+    let id_refs: Vec<&str> = rule_ids.iter().map(String::as_str).collect();
+    let selected = codes.select(&id_refs)?;
+    let rule_sets: Vec<String> = selected.iter().map(|s| s.code.id.clone()).collect();
+    let newmark = Newmark::from_analysis(&inv.analysis);
+    newmark.validate()?;
+    let seeds: Vec<Option<u64>> = match sw.irregularity_class {
+        Some(_) => sw.seeds.iter().copied().map(Some).collect(),
+        None => vec![None],
+    };
+    let layout = train.layout(&inv.vehicles);
+    let lc = train.characteristic_length_m(&inv.vehicles);
+    let consist = match model {
+        VehicleModel::Coach => Some(Consist::coaches(train, &inv.vehicles)),
+        VehicleModel::SprungMass => Some(Consist::sprung_masses(train, &inv.vehicles)),
+        VehicleModel::MovingForce => None,
+    };
+    if model == VehicleModel::MovingForce && sw.irregularity_class.is_some() {
+        return Err(Error::Usage(format!(
+            "{}: [sweep] model = \"moving-force\" cannot follow an irregularity: set irregularity_class = 0",
+            inv.path.display()
+        )));
+    }
+
+    // Per bridge: modes, predicted resonances, speeds.
+    struct Plan<'b> {
+        bridge: &'b Bridge,
+        freqs: Vec<f64>,
+        proposed_m_per_s: f64,
+        predicted: Vec<PredictedResonance>,
+        speeds: Vec<f64>,
+    }
+    let mut plans = Vec::new();
+    for b in &inv.bridges {
+        let proposed_kmh = b
+            .proposed_speed_kmh
+            .or(sw.proposed_speed_kmh)
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "{}: bridge {:?} has no proposed_speed_kmh and [sweep] gives none",
+                    inv.path.display(),
+                    b.id
+                ))
+            })?;
+        let freqs = modes::bridge_modes(b, 3)?.frequencies_hz;
+        let f1 = freqs[0];
+        let predicted: Vec<PredictedResonance> = (1..=50u32)
+            .map(|n| f1 * lc / f64::from(n))
+            .zip(1..)
+            .filter(|(v, _)| *v >= grid.0 && *v <= grid.1)
+            .map(|(v, n)| PredictedResonance {
+                n,
+                speed_m_per_s: v,
+                s1: v / (2.0 * f1 * b.span_m),
+            })
+            .collect();
+        let pv: Vec<f64> = predicted.iter().map(|p| p.speed_m_per_s).collect();
+        let proposed = proposed_kmh / 3.6;
+        let speeds = speed_list(grid, proposed, &pv, sw.resonance_refinement);
+        plans.push(Plan {
+            bridge: b,
+            freqs,
+            proposed_m_per_s: proposed,
+            predicted,
+            speeds,
+        });
+    }
+
+    // Structures per (bridge, track).
+    let mut structures: Vec<Vec<Structure>> = Vec::new();
+    for p in &plans {
+        let mut row = Vec::new();
+        for t in &tracks {
+            row.push(match inv.track(t) {
+                Some(tc) => Structure::with_track(p.bridge, tc, inv.analysis.approach_length_m)?,
+                None => Structure::bridge_only(p.bridge)?,
+            });
+        }
+        structures.push(row);
+    }
+    let systems: Vec<Vec<Option<CoupledSystem<'_>>>> = structures
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|s| {
+                    consist
+                        .as_ref()
+                        .map(|c| CoupledSystem::new(s, c, newmark))
+                        .transpose()
+                })
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let statics: Vec<Vec<f64>> = structures
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|s| static_ref::max_static_midspan(s, &layout.axles).map(|x| x.0))
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut profiles: BTreeMap<(usize, usize, u64), Profile> = BTreeMap::new();
+    if let Some(class) = sw.irregularity_class {
+        for (bi, row) in structures.iter().enumerate() {
+            for (ti, s) in row.iter().enumerate() {
+                let (x0, x1) = s.running_beam().extent();
+                for seed in seeds.iter().flatten() {
+                    let cfg = IrregularityConfig {
+                        fra_class: class,
+                        seed: *seed,
+                        ..IrregularityConfig::default()
+                    };
+                    profiles.insert((bi, ti, *seed), generate_profile(&cfg, x0 - 1.0, x1 + 1.0)?);
+                }
+            }
+        }
+    }
+
+    // The grid, in a fixed order.
+    let mut jobs = Vec::new();
+    for (bi, p) in plans.iter().enumerate() {
+        for ti in 0..tracks.len() {
+            for (si, _) in p.speeds.iter().enumerate() {
+                for (ki, _) in seeds.iter().enumerate() {
+                    jobs.push((bi, ti, si, ki));
+                }
+            }
+        }
+    }
+    let total = jobs.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let runs: Vec<RunResult> = jobs
+        .par_iter()
+        .map(|&(bi, ti, si, ki)| {
+            let p = &plans[bi];
+            let v = p.speeds[si];
+            let seed = seeds[ki];
+            let s = &structures[bi][ti];
+            let d_sta = statics[bi][ti];
+            let resp: Result<CoupledResponse> = match &systems[bi][ti] {
+                Some(sys) => match seed.and_then(|k| profiles.get(&(bi, ti, k))) {
+                    Some(prof) => sys.run(v, &windowed(s, prof)),
+                    None => sys.run(v, &Smooth),
+                },
+                None => moving_force::run(s, &layout.axles, v, &newmark).map(|r| CoupledResponse {
+                    dt_s: r.dt_s,
+                    midspan_displacement_m: r.midspan_displacement_m,
+                    midspan_acceleration_m_per_s2: r.midspan_acceleration_m_per_s2,
+                    rail_midspan_displacement_m: None,
+                    units: Vec::new(),
+                    min_contact_force_n: layout.axles.iter().map(|a| a.load_n).collect(),
+                    max_contact_force_n: layout.axles.iter().map(|a| a.load_n).collect(),
+                    contact_loss: None,
+                    stats: r.stats,
+                }),
+            };
+            let out = run_result(&tracks[ti], v, seed, resp, d_sta, &p.freqs);
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, total);
+            out
+        })
+        .collect();
+
+    // Aggregate per bridge.
+    let mut bridges = Vec::with_capacity(plans.len());
+    let mut offset = 0;
+    for (bi, p) in plans.iter().enumerate() {
+        let n_runs = tracks.len() * p.speeds.len() * seeds.len();
+        let mine = runs[offset..offset + n_runs].to_vec();
+        offset += n_runs;
+        let statics_map: BTreeMap<String, f64> = tracks
+            .iter()
+            .cloned()
+            .zip(statics[bi].iter().copied())
+            .collect();
+        bridges.push(aggregate(
+            p.bridge,
+            &p.freqs,
+            p.proposed_m_per_s,
+            &p.predicted,
+            &p.speeds,
+            mine,
+            &tracks,
+            codes,
+            &id_refs,
+            statics_map,
+        )?);
+    }
+    let passed = bridges.iter().filter(|b| b.verdict == "pass").count();
+    Ok(AssessResults {
+        schema_version: SCHEMA_VERSION,
+        spancheck_version: env!("CARGO_PKG_VERSION"),
+        inventory_name: inv.name.clone(),
+        settings: Settings {
+            speed_min_m_per_s: grid.0,
+            speed_max_m_per_s: grid.1,
+            speed_step_m_per_s: grid.2,
+            resonance_refinement: sw.resonance_refinement,
+            tracks,
+            train: train.id.clone(),
+            model: model.name(),
+            irregularity_class: sw.irregularity_class,
+            seeds: sw
+                .irregularity_class
+                .map_or_else(Vec::new, |_| sw.seeds.clone()),
+            rule_sets,
+            dt_s: newmark.dt_s,
+            newmark_beta: newmark.beta,
+            newmark_gamma: newmark.gamma,
+            approach_length_m: inv.analysis.approach_length_m,
+        },
+        bridges_passed: passed,
+        bridges_failed: bridges.len() - passed,
+        bridges,
+    })
+}
+
+fn run_result(
+    track: &str,
+    v: f64,
+    seed: Option<u64>,
+    resp: Result<CoupledResponse>,
+    d_sta: f64,
+    freqs: &[f64],
+) -> RunResult {
+    let base = RunResult {
+        track: track.to_string(),
+        speed_m_per_s: v,
+        seed,
+        status: "ok",
+        error: None,
+        max_midspan_displacement_m: None,
+        impact_factor: None,
+        max_deck_acceleration_m_per_s2: None,
+        min_contact_force_n: None,
+        contact_loss_time_s: None,
+        contact_loss_axle: None,
+        metrics: None,
+    };
+    let r = match resp {
+        Ok(r) => r,
+        Err(e) => {
+            return RunResult {
+                status: if matches!(e, Error::Diverged { .. }) {
+                    "diverged"
+                } else {
+                    "failed"
+                },
+                error: Some(e.to_string()),
+                ..base
+            }
+        }
+    };
+    let m = match metrics::compute(&r, freqs[0], freqs[2]) {
+        Ok(m) => Some(m),
+        Err(e) => {
+            return RunResult {
+                status: "failed",
+                error: Some(format!("metrics could not be computed: {e}")),
+                ..base
+            }
+        }
+    };
+    let d = r.max_midspan_displacement_m();
+    RunResult {
+        status: if r.contact_loss.is_some() {
+            "contact_lost"
+        } else {
+            "ok"
+        },
+        max_midspan_displacement_m: Some(d),
+        impact_factor: Some((d - d_sta) / d_sta),
+        max_deck_acceleration_m_per_s2: Some(r.max_midspan_acceleration_m_per_s2()),
+        min_contact_force_n: Some(r.min_contact_force_n()),
+        contact_loss_time_s: r.contact_loss.map(|c| c.time_s),
+        contact_loss_axle: r.contact_loss.map(|c| c.axle),
+        metrics: m,
+        ..base
+    }
+}
+
+/// Scalar metrics of a run as (name, quantity, value).
+fn scalars(r: &RunResult) -> Vec<(&'static str, Option<Quantity>, f64)> {
+    let mut v = Vec::new();
+    if let (Some(d), Some(i)) = (r.max_midspan_displacement_m, r.impact_factor) {
+        v.push(("max_midspan_displacement_m", None, d));
+        v.push(("impact_factor", Some(Quantity::ImpactFactor), i));
+    }
+    if let Some(a) = r.max_deck_acceleration_m_per_s2 {
+        v.push(("max_deck_acceleration_m_per_s2", None, a));
+    }
+    if let Some(m) = &r.metrics {
+        v.push((
+            "deck_acceleration_filtered_m_per_s2",
+            Some(Quantity::DeckAcceleration),
+            m.deck_acceleration_filtered_m_per_s2,
+        ));
+        if let Some(c) = m.max_carbody_acceleration_m_per_s2 {
+            v.push((
+                "max_carbody_acceleration_m_per_s2",
+                Some(Quantity::CarbodyAcceleration),
+                c,
+            ));
+        }
+        if let Some(w) = m.sperling_wz {
+            v.push(("sperling_wz", Some(Quantity::SperlingWz), w));
+        }
+        v.push((
+            "iso2631_aw_m_per_s2",
+            Some(Quantity::Iso2631Aw),
+            m.iso2631_aw_m_per_s2,
+        ));
+        v.push(("iso2631_wk_level_db", None, m.iso2631_wk_level_db));
+        v.push((
+            "gb10070_vlz_db",
+            Some(Quantity::Gb10070Vlz),
+            m.gb10070_vlz_db,
+        ));
+        v.push(("fta_max_vdb", Some(Quantity::FtaVdb), m.fta_max_vdb));
+    }
+    v
+}
+
+fn context(b: &Bridge, v: f64, f1: f64) -> Result<Context> {
+    let s = &b.site;
+    let mut c = Context::new()
+        .with_span_m(b.span_m)
+        .and_then(|c| c.with_speed_kmh(v * 3.6))
+        .and_then(|c| c.with_f1_hz(f1))
+        .and_then(|c| c.with_selector("track_type", &s.track_type))
+        .and_then(|c| c.with_selector("track_maintenance", &s.track_maintenance))
+        .and_then(|c| c.with_selector("comfort_level", &s.comfort_level))
+        .and_then(|c| c.with_selector("gb_zone", &s.gb10070_zone))
+        .and_then(|c| c.with_selector("period", &s.gb10070_period))
+        .and_then(|c| c.with_selector("fta_land_use", &s.fta_land_use))
+        .and_then(|c| c.with_selector("event_frequency", &s.fta_event_frequency))
+        .and_then(|c| c.with_selector("fta_curve", &s.fta_curve))
+        .map_err(|e| Error::Usage(format!("bridge {:?}: {e}", b.id)))?;
+    if let Some(sg) = b.girder_spacing_m {
+        c = c
+            .with("S_girder_m", sg)
+            .map_err(|e| Error::Usage(format!("bridge {:?}: {e}", b.id)))?;
+    }
+    Ok(c)
+}
+
+fn verdicts_at(
+    b: &Bridge,
+    f1: f64,
+    v: f64,
+    runs: &[&RunResult],
+    codes: &Codes,
+    ids: &[&str],
+) -> Result<SpeedVerdicts> {
+    let mut env: BTreeMap<Quantity, f64> = BTreeMap::new();
+    let mut spectrum: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
+    for r in runs {
+        for (_, q, x) in scalars(r) {
+            if let Some(q) = q {
+                let e = env.entry(q).or_insert(f64::NEG_INFINITY);
+                *e = e.max(x);
+            }
+        }
+        if let Some(m) = &r.metrics {
+            for &(f, l) in &m.fta_third_octave_vdb {
+                let e = spectrum
+                    .entry(f.to_bits())
+                    .or_insert((f, f64::NEG_INFINITY));
+                e.1 = e.1.max(l);
+            }
+        }
+    }
+    let mut metrics = Metrics::new().with_scalar(Quantity::F1, f1);
+    for (q, x) in &env {
+        metrics = metrics.with_scalar(*q, *x);
+    }
+    if !spectrum.is_empty() {
+        metrics = metrics.with_spectrum(Quantity::FtaThirdOctaveVdb, spectrum.values().copied());
+    }
+    let ctx = context(b, v, f1)?;
+    let assessment = codes.evaluate_selected(ids, &ctx, &metrics)?;
+    let mut verdicts: Vec<RuleVerdict> = assessment
+        .verdicts
+        .iter()
+        .map(|vd| RuleVerdict {
+            rule_id: vd.rule_id.clone(),
+            status: match vd.status {
+                Status::Pass => "pass",
+                Status::Fail => "fail",
+                Status::NotApplicable { .. } => "not_applicable",
+            },
+            value: vd.value,
+            limit: vd.limit.as_ref().map(|l| governing_limit(l, vd.value)),
+            utilisation: vd.utilisation,
+            reason: match &vd.status {
+                Status::NotApplicable { reason } => Some(reason.to_string()),
+                _ => None,
+            },
+        })
+        .collect();
+    let diverged = runs
+        .iter()
+        .filter(|r| r.status == "diverged" || r.status == "failed")
+        .count();
+    let lost = runs.iter().filter(|r| r.status == "contact_lost").count();
+    verdicts.push(RuleVerdict {
+        rule_id: "SPANCHECK-RUN".into(),
+        status: if diverged > 0 { "fail" } else { "pass" },
+        value: Some(diverged as f64),
+        limit: Some(0.0),
+        utilisation: None,
+        reason: runs.iter().find_map(|r| r.error.clone()),
+    });
+    verdicts.push(RuleVerdict {
+        rule_id: "SPANCHECK-CONTACT".into(),
+        status: if lost > 0 { "fail" } else { "pass" },
+        value: runs
+            .iter()
+            .filter_map(|r| r.min_contact_force_n)
+            .reduce(f64::min),
+        limit: Some(0.0),
+        utilisation: None,
+        reason: None,
+    });
+    Ok(SpeedVerdicts {
+        speed_m_per_s: v,
+        all_pass: verdicts.iter().all(|v| v.status != "fail"),
+        verdicts,
+    })
+}
+
+/// The bound a value is compared with: the limit itself, or for a range the bound nearer the
+/// value (the violated one when it fails).
+fn governing_limit(l: &crate::codes::LimitValue, value: Option<f64>) -> f64 {
+    match *l {
+        crate::codes::LimitValue::AtMost(x) | crate::codes::LimitValue::AtLeast(x) => x,
+        crate::codes::LimitValue::Within { low, high } => match value {
+            Some(v) if v < 0.5 * (low + high) => low,
+            _ => high,
+        },
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn aggregate(
+    b: &Bridge,
+    freqs: &[f64],
+    proposed: f64,
+    predicted: &[PredictedResonance],
+    speeds: &[f64],
+    runs: Vec<RunResult>,
+    tracks: &[String],
+    codes: &Codes,
+    ids: &[&str],
+    statics: BTreeMap<String, f64>,
+) -> Result<BridgeResult> {
+    let f1 = freqs[0];
+    let mut per_speed = Vec::with_capacity(speeds.len());
+    for &v in speeds {
+        let at: Vec<&RunResult> = runs.iter().filter(|r| r.speed_m_per_s == v).collect();
+        per_speed.push(verdicts_at(b, f1, v, &at, codes, ids)?);
+    }
+    let mut permissible = None;
+    let mut governing = None;
+    for sv in &per_speed {
+        if sv.all_pass {
+            permissible = Some(sv.speed_m_per_s);
+        } else {
+            governing = sv
+                .verdicts
+                .iter()
+                .filter(|v| v.status == "fail")
+                .max_by(|a, b| {
+                    a.utilisation
+                        .unwrap_or(f64::INFINITY)
+                        .total_cmp(&b.utilisation.unwrap_or(f64::INFINITY))
+                })
+                .map(|v| v.rule_id.clone());
+            break;
+        }
+    }
+    let at_proposed = per_speed
+        .iter()
+        .find(|s| s.speed_m_per_s == (proposed * 1000.0).round() / 1000.0)
+        .cloned()
+        .unwrap_or_else(|| per_speed[per_speed.len() - 1].clone());
+    let pass = per_speed
+        .iter()
+        .filter(|s| s.speed_m_per_s <= at_proposed.speed_m_per_s)
+        .all(|s| s.all_pass);
+    let mut maxima: BTreeMap<String, Maximum> = BTreeMap::new();
+    for r in &runs {
+        for (name, _, x) in scalars(r) {
+            let e = maxima.entry(name.to_string()).or_insert(Maximum {
+                value: f64::NEG_INFINITY,
+                speed_m_per_s: r.speed_m_per_s,
+                track: r.track.clone(),
+            });
+            if x > e.value {
+                *e = Maximum {
+                    value: x,
+                    speed_m_per_s: r.speed_m_per_s,
+                    track: r.track.clone(),
+                };
+            }
+        }
+    }
+    let mut observed = Vec::new();
+    let pv: Vec<f64> = predicted.iter().map(|p| p.speed_m_per_s).collect();
+    for t in tracks {
+        // Envelope over seeds of the maximum displacement versus speed.
+        let curve: Vec<(f64, f64)> = speeds
+            .iter()
+            .filter_map(|&v| {
+                runs.iter()
+                    .filter(|r| &r.track == t && r.speed_m_per_s == v)
+                    .filter_map(|r| r.max_midspan_displacement_m)
+                    .reduce(f64::max)
+                    .map(|d| (v, d))
+            })
+            .collect();
+        let (sv, dv): (Vec<f64>, Vec<f64>) = curve.iter().copied().unzip();
+        let prominence = 0.02 * dv.iter().copied().fold(0.0, f64::max);
+        if let Ok(peaks) = resonance::find_peaks(&sv, &dv, prominence) {
+            for pk in peaks {
+                let matched = pv
+                    .iter()
+                    .zip(predicted)
+                    .filter(|(v, _)| (pk.speed_m_per_s - **v).abs() <= 0.05 * **v)
+                    .min_by(|a, b| {
+                        (pk.speed_m_per_s - a.0)
+                            .abs()
+                            .total_cmp(&(pk.speed_m_per_s - b.0).abs())
+                    })
+                    .map(|(_, p)| p.n);
+                observed.push(ObservedResonance {
+                    track: t.clone(),
+                    speed_m_per_s: pk.speed_m_per_s,
+                    max_midspan_displacement_m: pk.value,
+                    matched_n: matched,
+                });
+            }
+        }
+    }
+    Ok(BridgeResult {
+        id: b.id.clone(),
+        name: b.name.clone(),
+        line: b.line.clone(),
+        chainage_km: b.chainage_km,
+        span_m: b.span_m,
+        current_speed_kmh: b.current_speed_kmh,
+        proposed_speed_kmh: proposed * 3.6,
+        frequencies_hz: freqs.to_vec(),
+        static_midspan_displacement_m: statics,
+        predicted_resonances: predicted.to_vec(),
+        observed_resonances: observed,
+        maxima,
+        runs,
+        speeds: per_speed,
+        permissible_speed_m_per_s: permissible,
+        permissible_speed_kmh: permissible.map(|v| v * 3.6),
+        governing_rule: governing,
+        at_proposed_speed: at_proposed,
+        verdict: if pass { "pass" } else { "fail" },
+    })
+}

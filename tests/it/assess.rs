@@ -1,0 +1,196 @@
+//! `spancheck assess` end to end on a small inventory (2 bridges × 2 track classes × 5 speeds
+//! × 1 seed, two-coach train): outputs, exit codes, determinism across thread counts, and the
+//! documented errors.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::common::repo;
+
+const FIXTURE: &str = "tests/fixtures/inventories/small.toml";
+
+fn spancheck(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = tempfile::Builder::new().prefix(name).tempdir().unwrap();
+    d.keep()
+}
+
+fn assess(inventory: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
+        "assess",
+        inventory.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    spancheck(&args)
+}
+
+#[test]
+fn small_inventory_end_to_end() {
+    let out = tmp("assess-e2e");
+    let (code, stdout, stderr) = assess(&repo(FIXTURE), &out, &[]);
+    // S-19.4 fails EN 1990 A2 passenger comfort already at 60 m/s, S-31.9 passes there.
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(
+        stdout.contains("S-19.4") && stdout.contains("S-31.9"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("FAIL") && stdout.contains("PASS"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("2 bridges: 1 pass, 1 fail"), "{stdout}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(r["schema_version"], 1);
+    let bridges = r["bridges"].as_array().unwrap();
+    assert_eq!(bridges.len(), 2);
+    for b in bridges {
+        assert_eq!(
+            b["runs"].as_array().unwrap().len(),
+            2 * 5,
+            "2 tracks × 5 speeds × 1 seed"
+        );
+        assert_eq!(b["speeds"].as_array().unwrap().len(), 5);
+        assert!(b["frequencies_hz"][0].as_f64().unwrap() > 5.0);
+        assert!(b["maxima"]["impact_factor"]["value"].is_number());
+        for run in b["runs"].as_array().unwrap() {
+            let status = run["status"].as_str().unwrap();
+            assert!(["ok", "contact_lost", "diverged", "failed"].contains(&status));
+            if status == "diverged" || status == "failed" {
+                // Never a normal-looking number for a run that did not complete.
+                assert!(run["max_midspan_displacement_m"].is_null());
+            }
+        }
+    }
+    let b31 = &bridges[1];
+    assert_eq!(b31["id"], "S-31.9");
+    assert_eq!(b31["verdict"], "pass");
+    assert_eq!(b31["permissible_speed_m_per_s"], 60.0);
+    assert!(b31["governing_rule"].is_string());
+    assert_eq!(bridges[0]["verdict"], "fail");
+    assert!(bridges[0]["permissible_speed_m_per_s"].is_null());
+    let csv = std::fs::read_to_string(out.join("S-31.9.csv")).unwrap();
+    assert!(csv.starts_with("track,speed_m_per_s,speed_kmh,seed,status,max_midspan_displacement_m"));
+    assert_eq!(csv.lines().count(), 1 + 10);
+    assert!(!out.join("results.json.tmp").exists());
+}
+
+#[test]
+fn exit_code_flips_with_the_proposed_speed() {
+    let text = std::fs::read_to_string(repo(FIXTURE)).unwrap();
+    // Keep only the 31.9 m span, which passes at 60 m/s and fails from 70 m/s on.
+    let start = text.find("[[bridge]]\nid = \"S-19.4\"").unwrap();
+    let end = text.find("[[bridge]]\nid = \"S-31.9\"").unwrap();
+    let one = format!("{}{}", &text[..start], &text[end..]);
+    let dir = tmp("assess-flip");
+    let pass_inv = dir.join("pass.toml");
+    std::fs::write(&pass_inv, &one).unwrap();
+    let fail_inv = dir.join("fail.toml");
+    std::fs::write(
+        &fail_inv,
+        one.replace("proposed_speed_kmh = 216.0", "proposed_speed_kmh = 288.0"),
+    )
+    .unwrap();
+    let (code, out, err) = assess(&pass_inv, &dir.join("a"), &[]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = assess(&fail_inv, &dir.join("b"), &[]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(out.contains("FAIL"), "{out}");
+}
+
+#[test]
+fn results_are_identical_for_one_and_two_threads() {
+    let a = tmp("assess-j1");
+    let b = tmp("assess-j2");
+    let (ca, _, ea) = assess(&repo(FIXTURE), &a, &["--jobs", "1", "--tracks", "R2"]);
+    let (cb, _, eb) = assess(&repo(FIXTURE), &b, &["--jobs", "2", "--tracks", "R2"]);
+    assert!(ca == 0 || ca == 1, "{ea}");
+    assert_eq!(ca, cb, "{eb}");
+    let ja = std::fs::read(a.join("results.json")).unwrap();
+    let jb = std::fs::read(b.join("results.json")).unwrap();
+    assert!(
+        ja == jb,
+        "results.json differs between --jobs 1 and --jobs 2"
+    );
+    assert_eq!(
+        std::fs::read(a.join("S-19.4.csv")).unwrap(),
+        std::fs::read(b.join("S-19.4.csv")).unwrap()
+    );
+}
+
+#[test]
+fn malformed_inventories_and_arguments_exit_2_with_located_messages() {
+    let text = std::fs::read_to_string(repo(FIXTURE)).unwrap();
+    let dir = tmp("assess-bad");
+    let cases = [
+        (
+            text.replace("tracks = [\"none\", \"R2\"]", "tracks = [\"none\", \"R9\"]"),
+            "sweep.tracks",
+            "no [[track]] with id \"R9\"",
+        ),
+        (
+            text.replace("speed_step_m_per_s = 10.0", "speed_step_m_per_s = -1.0"),
+            "sweep.speed_step_m_per_s",
+            "expected a finite number",
+        ),
+        (
+            text.replace("irregularity_class = 6", "irregularity_class = 9"),
+            "sweep.irregularity_class",
+            "FRA class 1–6",
+        ),
+        (
+            text.replace("span_m = 31.90", "span_m = 0.0"),
+            "bridge \"S-31.9\".span_m",
+            "expected a finite number in [1, 300] m",
+        ),
+        (
+            text.replace(
+                "damping_ratio = 0.02\n\n[[vehicle]]",
+                "damping_ratio = 0.02\ntrack_type = \"slab\"\n\n[[vehicle]]",
+            ),
+            "track_type",
+            "expected one of",
+        ),
+    ];
+    for (i, (src, key, msg)) in cases.iter().enumerate() {
+        let p = dir.join(format!("bad{i}.toml"));
+        std::fs::write(&p, src).unwrap();
+        let (code, _, err) = assess(&p, &dir.join(format!("o{i}")), &[]);
+        assert_eq!(code, 2, "case {i}: {err}");
+        assert!(
+            err.contains(p.to_str().unwrap()) && err.contains(key) && err.contains(msg),
+            "case {i}: {err}"
+        );
+        assert!(
+            !dir.join(format!("o{i}")).join("results.json").exists(),
+            "no results for bad input"
+        );
+    }
+    let (code, _, err) = assess(&repo(FIXTURE), &dir.join("x"), &["--speeds", "10-20"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("FROM:TO:STEP"), "{err}");
+    let (code, _, err) = assess(
+        &repo(FIXTURE),
+        &dir.join("y"),
+        &["--rule-sets", "no-such-code"],
+    );
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = assess(&repo(FIXTURE), &dir.join("z"), &["--format", "pdf"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("only json"), "{err}");
+}
