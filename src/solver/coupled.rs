@@ -1,17 +1,21 @@
 //! The coupled train–track–bridge model (seed Eq. 7), integrated with Newmark-β.
 //!
 //! ## Equations
-//! Structure (rail and deck, or deck alone): `M·ü + C·u̇ + K·u = Σ_w N_w·P_w`, where wheel `w`
-//! at `x_w = x_front − offset_w` presses on the running beam with the contact force
+//! Structure (rail and deck, or deck alone): `M·ü + C·u̇ + K·u = Σ_w N_w·P_w`, where contact
+//! `w` at `x_w = x_front − offset_w` presses on the running beam with
 //!
-//! `P_w = P_static,w + k_w·(gᵀq − z_w) + c_w·(gᵀq̇ − ż_w) − m_w·z̈_w`,
+//! `P_w = P_static,w + k_w·(gᵀq − z_w) + c_w·(gᵀq̇ − ż_w)`,
 //!
-//! and the wheel follows the deflected rail and its irregularity (direct coupling):
-//! `z_w = N·u + r`, `ż_w = N·u̇ + v·N′·u + v·r′`, `z̈_w = N·ü + 2v·N′·u̇ + v²·N″·u + v²·r″`
-//! (`r` the downward irregularity, `N` the Hermite shape functions at the contact point). The
-//! convective terms `v·N′`, `2v·N′`, `v²·N″` are included. Vehicles: `M_v·q̈ + C_v·q̇ + K_v·q =
-//! Σ_w g_w·(k_w·z_w + c_w·ż_w)`, where `K_v`, `C_v` hold the primary springs (seed Eq. 4, 6)
-//! and `g_w` maps the vehicle DOFs to the suspension end above wheel `w`.
+//! a massless spring–dashpot between the vehicle point `gᵀq` (a wheelset DOF on its Hertzian
+//! contact spring, or a benchmark sprung mass on its suspension) and the rail top under it,
+//! which follows the deflected rail and its irregularity (direct coupling):
+//! `z_w = N·u + r`, `ż_w = N·u̇ + v·N′·u + v·r′` (`r` the downward irregularity, `N` the
+//! Hermite shape functions at the contact point, `v·N′·u` the convective term). Wheelset
+//! inertia sits on its own vehicle DOF (see [`super::vehicle`] for why the mass is not put on
+//! the rail's shape functions), so no acceleration of the contact point is needed. Vehicles:
+//! `M_v·q̈ + C_v·q̇ + K_v·q = Σ_w g_w·(k_w·z_w + c_w·ż_w)`, where `K_v`, `C_v` hold the
+//! suspensions and contact springs (seed Eq. 4, 6 for the body rows) and `g_w` picks the DOF
+//! above contact `w`.
 //!
 //! ## Solution per step (why it is cheap)
 //! Newmark turns each step into `S·u₊ = b` with `S = A + Σ_w N_w·z_wᵀ`, where
@@ -27,7 +31,7 @@
 //! solves and `O(r²)` table work — no dense `n × n` operation, no refactorisation.
 //!
 //! Wheels outside the modelled rail run on rigid ground (their `z` is the irregularity
-//! alone). A contact force below zero (the wheel would lift) is reported with time and wheel;
+//! alone). A contact force below zero (the wheel would lift) is reported with time and axle;
 //! the linear model keeps the contact bilateral. Unbounded growth (|u| or |q| beyond 1 m) or a
 //! non-finite value stops the run with [`Error::Diverged`] naming time and cause.
 

@@ -139,3 +139,48 @@ fn bad_input_exits_2_with_a_located_message() {
 fn repo_paths_exist() {
     assert!(repo("bridges/indian-railways.toml").exists());
 }
+
+#[test]
+fn codes_check_passes_on_the_shipped_tables_and_fails_on_an_edited_limit() {
+    let (code, out, err) = spancheck(&["codes", "check", "codes"]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("checked 10 files"), "{out}");
+    assert!(out.contains("all examples hold"), "{out}");
+    // A copy of codes/ with the RDSO CDA limit edited: exit 1 naming the rule.
+    let dir = tempfile::tempdir().unwrap();
+    for e in std::fs::read_dir(repo("codes")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let text = std::fs::read_to_string(&p).unwrap();
+            let text = text.replace("0.15 + 8.0/(6.0 + L_m)", "0.15 + 9.0/(6.0 + L_m)");
+            std::fs::write(dir.path().join(p.file_name().unwrap()), text).unwrap();
+        }
+    }
+    let (code, out, err) = spancheck(&["codes", "check", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(format!("{out}{err}").contains("RDSO-CDA"), "{out}{err}");
+    // A malformed table: exit 2.
+    std::fs::write(dir.path().join("zz-broken.toml"), "[code]\nid = 1\n").unwrap();
+    let (code, _, err) = spancheck(&["codes", "check", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn codes_list_shows_every_code() {
+    let (code, out, _) = spancheck(&["codes", "list"]);
+    assert_eq!(code, 0);
+    for c in [
+        "RDSO",
+        "AASHTO",
+        "AREMA",
+        "IRAN",
+        "EN1991-2",
+        "EN1990-A2",
+        "ISO2631",
+        "GB10070",
+        "FTA",
+        "SPERLING",
+    ] {
+        assert!(out.contains(c), "codes list lacks {c}");
+    }
+}

@@ -1,0 +1,66 @@
+//! Speed benchmark of the coupled solver (issue 3): the 10-coach LHB train at 44 m/s over the
+//! 25.28 m span of the seed inventory on track R2, dt = 1 ms, for element lengths 1, 0.5 and
+//! 0.25 m. Prints wall time, steps, µs per step, steps per second and the DOF counts.
+//!
+//! Run: `cargo bench --bench coupled_step` (release profile; single thread). Results are
+//! recorded in docs/performance.md. A speed target belongs here, never in a timed test.
+
+use std::path::Path;
+use std::time::Instant;
+
+use spancheck::fe::Structure;
+use spancheck::model::inventory;
+use spancheck::solver::coupled::CoupledSystem;
+use spancheck::solver::profile::Smooth;
+use spancheck::solver::vehicle::Consist;
+use spancheck::solver::Newmark;
+
+fn main() {
+    let inv = inventory::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/bridges/indian-railways.toml"
+    )))
+    .expect("seed inventory loads");
+    let bridge = inv.bridge("IR-25.28").expect("25.28 m span");
+    let track = inv.track("R2").expect("track R2");
+    let consist = Consist::coaches(&inv.trains[0], &inv.vehicles);
+    let newmark = Newmark {
+        dt_s: 1e-3,
+        beta: 0.25,
+        gamma: 0.5,
+    };
+    println!(
+        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12}",
+        "elem [m]", "n_s", "n_v", "setup ms", "steps", "run [s]", "µs/step", "steps/s"
+    );
+    for h in [1.0, 0.5, 0.25] {
+        let mut b = bridge.clone();
+        b.element_length_m = h;
+        let s =
+            Structure::with_track(&b, track, inv.analysis.approach_length_m).expect("structure");
+        let t0 = Instant::now();
+        let sys = CoupledSystem::new(&s, &consist, newmark).expect("system");
+        let setup = t0.elapsed();
+        // Best of three runs, to damp noise from the other core.
+        let mut best = f64::INFINITY;
+        let mut steps = 0;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let r = sys.run(44.0, &Smooth).expect("run");
+            best = best.min(t.elapsed().as_secs_f64());
+            steps = r.stats.steps;
+        }
+        let (ns, nv) = sys.dofs();
+        println!(
+            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0}",
+            h,
+            ns,
+            nv,
+            setup.as_secs_f64() * 1e3,
+            steps,
+            best,
+            best / steps as f64 * 1e6,
+            steps as f64 / best
+        );
+    }
+}
