@@ -247,6 +247,8 @@ pub struct AssessResults {
     pub bridges_failed: usize,
     /// Per bridge, in inventory order.
     pub bridges: Vec<BridgeResult>,
+    /// Bridges left out as invalid (`--keep-going`), with the error naming file, line and key.
+    pub invalid_bridges: Vec<String>,
 }
 
 impl AssessResults {
@@ -597,6 +599,7 @@ pub fn assess(
         bridges_passed: passed,
         bridges_failed: bridges.len() - passed,
         bridges,
+        invalid_bridges: Vec::new(),
     })
 }
 

@@ -78,6 +78,10 @@ struct AssessArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Set invalid [[bridge]] entries aside (listed on stderr and in results.json), assess the
+    /// valid ones, and exit 2 at the end. Without it an invalid entry stops before any run.
+    #[arg(long)]
+    keep_going: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -369,7 +373,14 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
             .into());
         }
     }
-    let inv = inventory::load(&a.inventory)?;
+    let (inv, invalid) = if a.keep_going {
+        inventory::load_keep_going(&a.inventory)?
+    } else {
+        (inventory::load(&a.inventory)?, Vec::new())
+    };
+    for e in &invalid {
+        eprintln!("skipped invalid bridge: {e}");
+    }
     let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
     let overrides = spancheck::assess::Overrides {
         speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
@@ -400,8 +411,9 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         .num_threads(a.jobs.unwrap_or(0))
         .build()
         .context("failed to start worker threads")?;
-    let results =
+    let mut results =
         pool.install(|| spancheck::assess::assess(&inv, &codes, &overrides, &progress))?;
+    results.invalid_bridges = invalid.iter().map(ToString::to_string).collect();
     bar.finish_and_clear();
     std::fs::create_dir_all(&a.out).map_err(|source| Error::Io {
         action: "create",
@@ -419,7 +431,9 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         w.write_all(json.as_bytes())
     })?;
     emit(&summary_table(&results))?;
-    Ok(if results.all_pass() {
+    Ok(if !invalid.is_empty() {
+        EXIT_INPUT
+    } else if results.all_pass() {
         EXIT_OK
     } else {
         EXIT_FAIL

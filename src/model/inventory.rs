@@ -221,6 +221,26 @@ pub fn load(path: &Path) -> Result<Inventory> {
 /// # Errors
 /// As [`load`].
 pub fn parse(path: &Path, src: &str) -> Result<Inventory> {
+    parse_impl(path, src, false).map(|(inv, _)| inv)
+}
+
+/// Reads an inventory like [`load`], but a `[[bridge]]` whose values are invalid is set aside
+/// instead of stopping the load: the valid bridges are returned with the errors of the invalid
+/// ones (`assess --keep-going`). Syntax errors, unknown keys and invalid vehicles, trains,
+/// tracks or settings still stop it, as does an inventory with no valid bridge.
+///
+/// # Errors
+/// As [`load`], except for bridge values.
+pub fn load_keep_going(path: &Path) -> Result<(Inventory, Vec<InputError>)> {
+    let src = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        action: "read",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_impl(path, &src, true)
+}
+
+fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Vec<InputError>)> {
     let cx = Ctx { path, src };
     let raw: RawInventory = toml::from_str(src).map_err(|e| {
         cx.err_at(
@@ -233,16 +253,23 @@ pub fn parse(path: &Path, src: &str) -> Result<Inventory> {
     let analysis = validate_analysis(&cx, raw.analysis.as_ref())?;
 
     let mut bridges = Vec::with_capacity(raw.bridges.len());
+    let mut invalid = Vec::new();
     for (i, b) in raw.bridges.iter().enumerate() {
-        let bridge = validate_bridge(&cx, i, b)?;
-        check_unique(
-            &cx,
-            bridges.iter().map(|x: &Bridge| &x.id),
-            &bridge.id,
-            &b.get_ref().id,
-            "bridge",
-        )?;
-        bridges.push(bridge);
+        let checked = validate_bridge(&cx, i, b).and_then(|bridge| {
+            check_unique(
+                &cx,
+                bridges.iter().map(|x: &Bridge| &x.id),
+                &bridge.id,
+                &b.get_ref().id,
+                "bridge",
+            )
+            .map(|()| bridge)
+        });
+        match checked {
+            Ok(bridge) => bridges.push(bridge),
+            Err(Error::Input(e)) if keep_going => invalid.push(e),
+            Err(e) => return Err(e),
+        }
     }
     let mut vehicles = Vec::with_capacity(raw.vehicles.len());
     for (i, v) in raw.vehicles.iter().enumerate() {
@@ -281,6 +308,9 @@ pub fn parse(path: &Path, src: &str) -> Result<Inventory> {
         tracks.push(track);
     }
     if bridges.is_empty() {
+        if let Some(first) = invalid.into_iter().next() {
+            return Err(Error::Input(first));
+        }
         return Err(cx.err_at(
             None,
             "bridge".into(),
@@ -292,17 +322,20 @@ pub fn parse(path: &Path, src: &str) -> Result<Inventory> {
         name: None,
         description: None,
     });
-    Ok(Inventory {
-        path: path.to_path_buf(),
-        name: meta.name,
-        description: meta.description,
-        analysis,
-        bridges,
-        vehicles,
-        trains,
-        tracks,
-        sweep,
-    })
+    Ok((
+        Inventory {
+            path: path.to_path_buf(),
+            name: meta.name,
+            description: meta.description,
+            analysis,
+            bridges,
+            vehicles,
+            trains,
+            tracks,
+            sweep,
+        },
+        invalid,
+    ))
 }
 
 fn strings(v: &Spanned<Vec<Spanned<String>>>) -> Vec<(String, usize)> {

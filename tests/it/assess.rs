@@ -194,3 +194,29 @@ fn malformed_inventories_and_arguments_exit_2_with_located_messages() {
     assert_eq!(code, 2);
     assert!(err.contains("only json"), "{err}");
 }
+
+#[test]
+fn keep_going_assesses_the_valid_bridges_and_lists_the_invalid() {
+    let text = std::fs::read_to_string(repo(FIXTURE)).unwrap();
+    let dir = tmp("assess-keep");
+    let p = dir.join("one-bad.toml");
+    std::fs::write(&p, text.replace("span_m = 19.40", "span_m = -19.40")).unwrap();
+    // By default the invalid entry stops everything before any run.
+    let (code, _, err) = assess(&p, &dir.join("a"), &["--tracks", "none"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("span_m"), "{err}");
+    assert!(!dir.join("a").join("results.json").exists());
+    // With --keep-going the valid bridge is assessed and the invalid one listed; exit 2.
+    let (code, out, err) = assess(&p, &dir.join("b"), &["--tracks", "none", "--keep-going"]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(
+        err.contains("skipped invalid bridge") && err.contains(":23:10:"),
+        "{err}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("b").join("results.json")).unwrap())
+            .unwrap();
+    assert_eq!(r["bridges"].as_array().unwrap().len(), 1);
+    assert_eq!(r["bridges"][0]["id"], "S-31.9");
+    assert!(r["invalid_bridges"][0].as_str().unwrap().contains("span_m"));
+}
