@@ -718,12 +718,33 @@ fn context(b: &Bridge, v: f64, f1: f64) -> Result<Context> {
         .and_then(|c| c.with_selector("track_type", &s.track_type))
         .and_then(|c| c.with_selector("track_maintenance", &s.track_maintenance))
         .and_then(|c| c.with_selector("comfort_level", &s.comfort_level))
-        .and_then(|c| c.with_selector("gb_zone", &s.gb10070_zone))
-        .and_then(|c| c.with_selector("period", &s.gb10070_period))
-        .and_then(|c| c.with_selector("fta_land_use", &s.fta_land_use))
-        .and_then(|c| c.with_selector("event_frequency", &s.fta_event_frequency))
-        .and_then(|c| c.with_selector("fta_curve", &s.fta_curve))
         .map_err(|e| Error::Usage(format!("bridge {:?}: {e}", b.id)))?;
+    let receptors = [
+        ("gb_zone", s.gb10070_zone.clone()),
+        (
+            "period",
+            s.gb10070_zone
+                .as_ref()
+                .map(|_| s.gb10070_period.clone().unwrap_or_else(|| "night".into())),
+        ),
+        ("fta_land_use", s.fta_land_use.clone()),
+        (
+            "event_frequency",
+            s.fta_land_use.as_ref().map(|_| {
+                s.fta_event_frequency
+                    .clone()
+                    .unwrap_or_else(|| "frequent".into())
+            }),
+        ),
+        ("fta_curve", s.fta_curve.clone()),
+    ];
+    for (name, value) in receptors {
+        if let Some(v) = value {
+            c = c
+                .with_selector(name, &v)
+                .map_err(|e| Error::Usage(format!("bridge {:?}: {e}", b.id)))?;
+        }
+    }
     if let Some(sg) = b.girder_spacing_m {
         c = c
             .with("S_girder_m", sg)
@@ -759,7 +780,14 @@ fn verdicts_at(
         }
     }
     let mut metrics = Metrics::new().with_scalar(Quantity::F1, f1);
+    let receptor = b.site.gb10070_zone.is_some()
+        || b.site.fta_land_use.is_some()
+        || b.site.fta_curve.is_some();
     for (q, x) in &env {
+        // ISO 2631-1 comfort is a criterion for people: only with a declared receptor.
+        if *q == Quantity::Iso2631Aw && !receptor {
+            continue;
+        }
         metrics = metrics.with_scalar(*q, *x);
     }
     if !spectrum.is_empty() {

@@ -472,6 +472,20 @@ fn validate_sweep(
     Ok(s)
 }
 
+/// Allowed values of an optional categorical bridge key; `None` when absent.
+fn choice_opt(
+    cx: &Ctx<'_>,
+    v: &Option<Spanned<String>>,
+    key: &str,
+    owner: &str,
+    allowed: &[&str],
+) -> Result<Option<String>> {
+    match v {
+        None => Ok(None),
+        Some(_) => choice(cx, v, key, owner, allowed, "").map(Some),
+    }
+}
+
 /// Allowed values of a categorical bridge key (the rule tables' selectors).
 fn choice(
     cx: &Ctx<'_>,
@@ -587,7 +601,7 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
             &["very_good", "good", "acceptable"],
             "good",
         )?,
-        gb10070_zone: choice(
+        gb10070_zone: choice_opt(
             cx,
             &r.gb10070_zone,
             "gb10070_zone",
@@ -600,33 +614,29 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
                 "arterial_road",
                 "railway_trunk",
             ],
-            "railway_trunk",
         )?,
-        gb10070_period: choice(
+        gb10070_period: choice_opt(
             cx,
             &r.gb10070_period,
             "gb10070_period",
             &o,
             &["day", "night"],
-            "night",
         )?,
-        fta_land_use: choice(
+        fta_land_use: choice_opt(
             cx,
             &r.fta_land_use,
             "fta_land_use",
             &o,
             &["category_1", "category_2", "category_3"],
-            "category_2",
         )?,
-        fta_event_frequency: choice(
+        fta_event_frequency: choice_opt(
             cx,
             &r.fta_event_frequency,
             "fta_event_frequency",
             &o,
             &["frequent", "occasional", "infrequent"],
-            "frequent",
         )?,
-        fta_curve: choice(
+        fta_curve: choice_opt(
             cx,
             &r.fta_curve,
             "fta_curve",
@@ -642,7 +652,6 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
                 "vc_d",
                 "vc_e",
             ],
-            "residential_night",
         )?,
     };
     Ok(Bridge {

@@ -70,11 +70,11 @@ impl Default for SiteConditions {
             track_type: "ballasted".into(),
             track_maintenance: "standard".into(),
             comfort_level: "good".into(),
-            gb10070_zone: "railway_trunk".into(),
-            gb10070_period: "night".into(),
-            fta_land_use: "category_2".into(),
-            fta_event_frequency: "frequent".into(),
-            fta_curve: "residential_night".into(),
+            gb10070_zone: None,
+            gb10070_period: None,
+            fta_land_use: None,
+            fta_event_frequency: None,
+            fta_curve: None,
         }
     }
 }
@@ -98,8 +98,11 @@ impl Default for Sweep {
 }
 
 /// Site conditions of a bridge that select which limits apply (the rule tables' selectors).
-/// Defaults: ballasted track, standard maintenance, "good" comfort, GB 10070 railway-trunk zone
-/// at night, FTA category 2 (residences) with frequent events, residential-night criterion curve.
+/// Defaults: ballasted track, standard maintenance, "good" comfort. The environmental limits
+/// (GB 10070, FTA, ISO 2631-1) are receptor criteria — for buildings and people near the line —
+/// and apply only where the inventory declares the land use near the bridge (`gb10070_zone`,
+/// `fta_land_use`, `fta_curve`); the deck's levels are reported either way. With a zone the
+/// period defaults to night, with a land use the event frequency to frequent.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SiteConditions {
     /// `ballasted` or `direct_fastened`.
@@ -109,15 +112,15 @@ pub struct SiteConditions {
     /// EN 1990 A2 comfort level: `very_good`, `good`, `acceptable`.
     pub comfort_level: String,
     /// GB 10070-88 zone.
-    pub gb10070_zone: String,
+    pub gb10070_zone: Option<String>,
     /// `day` or `night`.
-    pub gb10070_period: String,
+    pub gb10070_period: Option<String>,
     /// FTA land-use category.
-    pub fta_land_use: String,
+    pub fta_land_use: Option<String>,
     /// FTA event frequency.
-    pub fta_event_frequency: String,
+    pub fta_event_frequency: Option<String>,
     /// FTA detailed-analysis criterion curve.
-    pub fta_curve: String,
+    pub fta_curve: Option<String>,
 }
 
 impl Inventory {
