@@ -14,6 +14,7 @@ mod moving_force_limits;
 mod signal;
 mod static_deflection;
 mod verification_coach_static;
+mod verification_convective;
 mod verification_crawl_and_convergence;
 mod verification_fryba_moving_force;
 mod verification_sprung_mass;
