@@ -576,13 +576,20 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
             .map(|x| cx.num(x, key, &o, lo, hi, unit))
             .transpose()
     };
+    // Allowed values come from the rule tables' selector registry, the single source.
+    let sel = |name: &str| -> &'static [&'static str] {
+        crate::codes::registry::SELECTORS
+            .iter()
+            .find(|s| s.name == name)
+            .map_or(&[], |s| s.values)
+    };
     let site = SiteConditions {
         track_type: choice(
             cx,
             &r.track_type,
             "track_type",
             &o,
-            &["ballasted", "direct_fastened"],
+            sel("track_type"),
             "ballasted",
         )?,
         track_maintenance: choice(
@@ -590,7 +597,7 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
             &r.track_maintenance,
             "track_maintenance",
             &o,
-            &["careful", "standard"],
+            sel("track_maintenance"),
             "standard",
         )?,
         comfort_level: choice(
@@ -598,61 +605,20 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
             &r.comfort_level,
             "comfort_level",
             &o,
-            &["very_good", "good", "acceptable"],
+            sel("comfort_level"),
             "good",
         )?,
-        gb10070_zone: choice_opt(
-            cx,
-            &r.gb10070_zone,
-            "gb10070_zone",
-            &o,
-            &[
-                "special_residential",
-                "residential_cultural_educational",
-                "mixed_commercial",
-                "industrial",
-                "arterial_road",
-                "railway_trunk",
-            ],
-        )?,
-        gb10070_period: choice_opt(
-            cx,
-            &r.gb10070_period,
-            "gb10070_period",
-            &o,
-            &["day", "night"],
-        )?,
-        fta_land_use: choice_opt(
-            cx,
-            &r.fta_land_use,
-            "fta_land_use",
-            &o,
-            &["category_1", "category_2", "category_3"],
-        )?,
+        gb10070_zone: choice_opt(cx, &r.gb10070_zone, "gb10070_zone", &o, sel("gb_zone"))?,
+        gb10070_period: choice_opt(cx, &r.gb10070_period, "gb10070_period", &o, sel("period"))?,
+        fta_land_use: choice_opt(cx, &r.fta_land_use, "fta_land_use", &o, sel("fta_land_use"))?,
         fta_event_frequency: choice_opt(
             cx,
             &r.fta_event_frequency,
             "fta_event_frequency",
             &o,
-            &["frequent", "occasional", "infrequent"],
+            sel("event_frequency"),
         )?,
-        fta_curve: choice_opt(
-            cx,
-            &r.fta_curve,
-            "fta_curve",
-            &o,
-            &[
-                "workshop",
-                "office",
-                "residential_day",
-                "residential_night",
-                "vc_a",
-                "vc_b",
-                "vc_c",
-                "vc_d",
-                "vc_e",
-            ],
-        )?,
+        fta_curve: choice_opt(cx, &r.fta_curve, "fta_curve", &o, sel("fta_curve"))?,
     };
     Ok(Bridge {
         name: r.name.clone(),
