@@ -11,8 +11,8 @@
 //! ## Speeds
 //! The inventory's `[sweep]` grid (default 2–110 m/s in steps of 2 m/s, as the seed study),
 //! plus the bridge's proposed speed, plus — the **refinement rule** — for every predicted
-//! resonance speed `v_n = f1·Lc/n` inside the range, the speeds `v_n·(1 + k/100)` for
-//! k = −3 … 3. A resonance peak of a 2 %-damped span under a train of N coaches is about
+//! resonance speed `v_n = f1·Lc/n` (n ≤ [`MAX_HARMONIC`]) inside the range, the speeds
+//! `v_n·(1 + k/100)` for k = −3 … 3. A resonance peak of a 2 %-damped span under a train of N coaches is about
 //! `v_n/(N·n)` wide (half-power), i.e. at least 1 % of `v_n` for the seed train at n ≤ 10, so
 //! 1 % spacing over ±3 % around each prediction cannot step over a peak even when the bare-span
 //! f1 is a few percent off the loaded one.
@@ -46,6 +46,12 @@ use crate::solver::coupled::{CoupledResponse, CoupledSystem};
 use crate::solver::profile::Smooth;
 use crate::solver::vehicle::{Consist, VehicleModel};
 use crate::solver::{moving_force, static_ref, Newmark};
+
+/// Highest harmonic n of the dominant frequency n·v/Lc that is predicted and refined. Higher
+/// harmonics of a coach pattern resonate at speed parameters S1 = Lc/(2nL) below ~0.06 for the
+/// seed spans, where the response is quasi-static and the peaks are negligible; refining them
+/// would add hundreds of slow low-speed runs (the 19.4 m span has 118 harmonics in 2–110 m/s).
+pub const MAX_HARMONIC: u32 = 10;
 
 /// Version of the `results.json` schema (see `docs/results-schema.md`).
 pub const SCHEMA_VERSION: u32 = 1;
@@ -431,7 +437,7 @@ pub fn assess(
             })?;
         let freqs = modes::bridge_modes(b, 3)?.frequencies_hz;
         let f1 = freqs[0];
-        let predicted: Vec<PredictedResonance> = (1..=50u32)
+        let predicted: Vec<PredictedResonance> = (1..=MAX_HARMONIC)
             .map(|n| f1 * lc / f64::from(n))
             .zip(1..)
             .filter(|(v, _)| *v >= grid.0 && *v <= grid.1)
