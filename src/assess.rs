@@ -535,17 +535,7 @@ pub fn assess(
                     Some(prof) => sys.run(v, &windowed(s, prof)),
                     None => sys.run(v, &Smooth),
                 },
-                None => moving_force::run(s, &layout.axles, v, &newmark).map(|r| CoupledResponse {
-                    dt_s: r.dt_s,
-                    midspan_displacement_m: r.midspan_displacement_m,
-                    midspan_acceleration_m_per_s2: r.midspan_acceleration_m_per_s2,
-                    rail_midspan_displacement_m: None,
-                    units: Vec::new(),
-                    min_contact_force_n: layout.axles.iter().map(|a| a.load_n).collect(),
-                    max_contact_force_n: layout.axles.iter().map(|a| a.load_n).collect(),
-                    contact_loss: None,
-                    stats: r.stats,
-                }),
+                None => moving_force::run(s, &layout.axles, v, &newmark),
             };
             let out = run_result(&tracks[ti], v, seed, resp, d_sta, &p.freqs);
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;

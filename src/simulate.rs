@@ -203,19 +203,7 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
                         .into(),
                 ));
             }
-            let r = moving_force::run(&structure, &layout.axles, req.speed_m_per_s, &newmark)?;
-            let loads: Vec<f64> = layout.axles.iter().map(|a| a.load_n).collect();
-            CoupledResponse {
-                dt_s: r.dt_s,
-                midspan_displacement_m: r.midspan_displacement_m,
-                midspan_acceleration_m_per_s2: r.midspan_acceleration_m_per_s2,
-                rail_midspan_displacement_m: None,
-                units: Vec::new(),
-                min_contact_force_n: loads.clone(),
-                max_contact_force_n: loads,
-                contact_loss: None,
-                stats: r.stats,
-            }
+            moving_force::run(&structure, &layout.axles, req.speed_m_per_s, &newmark)?
         }
         VehicleModel::SprungMass | VehicleModel::Coach => {
             let consist = if req.model == VehicleModel::Coach {

@@ -1,4 +1,5 @@
 //! Constant axle forces crossing the structure at constant speed (the moving-force model).
+//! Its result is a [`CoupledResponse`] without vehicle units, so every consumer reads one type.
 //!
 //! `M·ü + C·u̇ + K·u = Σₖ Pₖ·N(xₖ(t))` with `xₖ(t) = x₀ + v·t − offsetₖ`, integrated with
 //! Newmark-β. The effective matrix `K + a0·M + a1·C` is constant and factorised once; each
@@ -7,42 +8,11 @@
 //! The run starts with the first axle at the entry end of the running beam (structure at rest)
 //! and ends [`super::free_vibration_tail_s`] after the last axle has left it.
 
+use super::coupled::CoupledResponse;
 use super::{Newmark, Stats};
 use crate::error::{Error, Result};
 use crate::fe::{beam::Shape, factor_error, Structure};
 use crate::model::Axle;
-
-/// Midspan time histories of a run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Response {
-    /// Sample interval (= time step), s; sample `i` is at `t = i·dt`.
-    pub dt_s: f64,
-    /// Deck midspan displacement, m, positive downward.
-    pub midspan_displacement_m: Vec<f64>,
-    /// Deck midspan acceleration, m/s², positive downward.
-    pub midspan_acceleration_m_per_s2: Vec<f64>,
-    /// Step counters.
-    pub stats: Stats,
-}
-
-impl Response {
-    /// Largest downward midspan displacement, m.
-    #[must_use]
-    pub fn max_midspan_displacement_m(&self) -> f64 {
-        self.midspan_displacement_m
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max)
-    }
-
-    /// Largest midspan acceleration magnitude, m/s².
-    #[must_use]
-    pub fn max_midspan_acceleration_m_per_s2(&self) -> f64 {
-        self.midspan_acceleration_m_per_s2
-            .iter()
-            .fold(0.0, |a: f64, b| a.max(b.abs()))
-    }
-}
 
 /// Adds the consistent nodal loads of the axles on the running beam at train-front position
 /// `front_x` to `f` (which is cleared first).
@@ -71,7 +41,7 @@ pub fn run(
     axles: &[Axle],
     speed_m_per_s: f64,
     newmark: &Newmark,
-) -> Result<Response> {
+) -> Result<CoupledResponse> {
     newmark.validate()?;
     if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
         return Err(Error::Usage(format!(
@@ -153,10 +123,17 @@ pub fn run(
         disp.push(d);
         acc.push(structure.deck_midspan(&a));
     }
-    Ok(Response {
+    // Constant forces: every "contact force" is its axle load, and nothing ever lifts.
+    let loads: Vec<f64> = axles.iter().map(|a| a.load_n).collect();
+    Ok(CoupledResponse {
         dt_s: dt,
         midspan_displacement_m: disp,
         midspan_acceleration_m_per_s2: acc,
+        rail_midspan_displacement_m: None,
+        units: Vec::new(),
+        min_contact_force_n: loads.clone(),
+        max_contact_force_n: loads,
+        contact_loss: None,
         stats: Stats {
             steps,
             structure_dofs: n,
