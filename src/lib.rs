@@ -33,6 +33,7 @@ pub mod error;
 pub mod fe;
 pub mod metrics;
 pub mod model;
+pub mod numeric;
 pub mod signal;
 pub mod simulate;
 pub mod solver;

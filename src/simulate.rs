@@ -195,6 +195,11 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         )?),
         None => None,
     };
+    let consist = match req.model {
+        VehicleModel::Coach => Some(Consist::coaches(train, &inv.vehicles)),
+        VehicleModel::SprungMass => Some(Consist::sprung_masses(train, &inv.vehicles)),
+        VehicleModel::MovingForce => None,
+    };
     let resp = match req.model {
         VehicleModel::MovingForce => {
             if profile.is_some() {
@@ -206,12 +211,10 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
             moving_force::run(&structure, &layout.axles, req.speed_m_per_s, &newmark)?
         }
         VehicleModel::SprungMass | VehicleModel::Coach => {
-            let consist = if req.model == VehicleModel::Coach {
-                Consist::coaches(train, &inv.vehicles)
-            } else {
-                Consist::sprung_masses(train, &inv.vehicles)
-            };
-            let sys = CoupledSystem::new(&structure, &consist, newmark)?;
+            let consist = consist
+                .as_ref()
+                .expect("bodies exist for coach and sprung-mass models");
+            let sys = CoupledSystem::new(&structure, consist, newmark)?;
             match &profile {
                 Some(p) => sys.run(req.speed_m_per_s, &windowed(&structure, p))?,
                 None => sys.run(req.speed_m_per_s, &Smooth)?,
@@ -242,11 +245,7 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         steps: resp.stats.steps,
         dt_s: newmark.dt_s,
         structure_dofs: resp.stats.structure_dofs,
-        vehicle_dofs: match req.model {
-            VehicleModel::MovingForce => 0,
-            VehicleModel::SprungMass => layout.axles.len(),
-            VehicleModel::Coach => 6 * layout.coaches.len(),
-        },
+        vehicle_dofs: consist.as_ref().map_or(0, |c| c.n_dof),
         sign_convention: "displacement and acceleration positive downward",
         irregularity_fra_class: req.irregularity.map(|c| c.fra_class),
         irregularity_seed: req.irregularity.map(|c| c.seed),

@@ -463,7 +463,7 @@ pub fn moving_force_peak(
         if w[i] >= threshold && w[i] >= left && w[i] >= right {
             let a = times[i.saturating_sub(1)];
             let b = times[(i + 1).min(times.len() - 1)];
-            let (t, v) = golden_max(&eval, a, b, 1e-11);
+            let (t, v) = crate::numeric::golden_max(&eval, a, b, 1e-11);
             if v > peak.value {
                 peak = Peak {
                     value: v,
@@ -473,36 +473,6 @@ pub fn moving_force_peak(
         }
     }
     Ok(peak)
-}
-
-/// Golden-section search for a maximum of `f` on \[a, b\] to interval width `tol`.
-fn golden_max(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> (f64, f64) {
-    let g = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    while (b - a) > tol {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    let (fa, fb) = (f(a), f(b));
-    [(a, fa), (c, fc), (d, fd), (b, fb)]
-        .into_iter()
-        .fold(
-            (a, f64::NEG_INFINITY),
-            |acc, p| if p.1 > acc.1 { p } else { acc },
-        )
 }
 
 /// Frýba's printed closed-form series for one force P crossing the span at speed c with

@@ -377,7 +377,6 @@ impl<'a> CoupledSystem<'a> {
                 wheel_static_load_n: &static_loads,
                 extra_vehicle_load: Some(body.as_slice()),
                 profile: &super::profile::Smooth,
-                structure_inertia: false,
             },
         );
         let q = ws.q_new.clone();
@@ -509,7 +508,6 @@ impl<'a> CoupledSystem<'a> {
                     wheel_static_load_n: &static_loads,
                     extra_vehicle_load: None,
                     profile,
-                    structure_inertia: true,
                 },
             );
             for i in 0..n {
@@ -616,11 +614,11 @@ impl<'a> CoupledSystem<'a> {
         let beam = s.running_beam();
         // Structure right-hand side f_s = M·ũa + C·ũv.
         match inp.padded {
-            Some((ua, uv)) if inp.structure_inertia => self.mc.mul2(ua, uv, &mut ws.b),
+            Some((ua, uv)) => self.mc.mul2(ua, uv, &mut ws.b),
             _ => ws.b.fill(0.0),
         }
         // Vehicle right-hand side f_v = M_v·q̃a + C_v·q̃v (+ extra).
-        for (ui, unit) in consist.units.iter().enumerate() {
+        for unit in &consist.units {
             let o = unit.dof_offset;
             let nu = unit.mass.len();
             for i in 0..nu {
@@ -630,7 +628,6 @@ impl<'a> CoupledSystem<'a> {
                 }
                 ws.fv[o + i] = f;
             }
-            let _ = ui;
         }
         if let Some(extra) = inp.extra_vehicle_load {
             for (f, e) in ws.fv.iter_mut().zip(extra) {
@@ -840,8 +837,8 @@ struct StepInputs<'a> {
     wheel_static_load_n: &'a [f64],
     extra_vehicle_load: Option<&'a [f64]>,
     profile: &'a dyn RailProfile,
-    structure_inertia: bool,
-    /// `ua`, `uv` padded for [`FusedPair::mul2`].
+    /// `ua`, `uv` padded for [`FusedPair::mul2`]; `None` for a static solve (no inertia or
+    /// damping forces on the structure).
     padded: Option<(&'a [f64], &'a [f64])>,
 }
 

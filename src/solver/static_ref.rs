@@ -85,28 +85,12 @@ pub fn max_static_midspan(structure: &Structure, axles: &[Axle]) -> Result<(f64,
         }
     }
     let at = |i: usize| s0 + (s1 - s0) * i as f64 / n as f64;
-    let (mut a, mut b) = (at(best.2.saturating_sub(1)), at((best.2 + 1).min(n)));
-    let phi = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let mut c = b - phi * (b - a);
-    let mut d = a + phi * (b - a);
-    let (mut fc, mut fd) = (total(c), total(d));
-    while b - a > 1e-9 {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - phi * (b - a);
-            fc = total(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + phi * (b - a);
-            fd = total(d);
-        }
-    }
-    let s = 0.5 * (a + b);
-    let v = total(s);
+    let (s, v) = crate::numeric::golden_max(
+        &total,
+        at(best.2.saturating_sub(1)),
+        at((best.2 + 1).min(n)),
+        1e-9,
+    );
     Ok(if v >= best.0 {
         (v, s)
     } else {
