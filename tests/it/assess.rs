@@ -2,25 +2,10 @@
 //! × 1 seed, two-coach train): outputs, exit codes, determinism across thread counts, and the
 //! documented errors.
 
+use crate::common::{repo, spancheck};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-use crate::common::repo;
 
 const FIXTURE: &str = "tests/fixtures/inventories/small.toml";
-
-fn spancheck(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = tempfile::Builder::new().prefix(name).tempdir().unwrap();

@@ -1,21 +1,6 @@
 //! The real binary: output formats and exit codes.
 
-use std::process::Command;
-
-use crate::common::repo;
-
-fn spancheck(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::common::{repo, spancheck};
 
 #[test]
 fn modes_json_gives_table3_frequencies() {

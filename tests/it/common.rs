@@ -1,6 +1,7 @@
 //! Shared fixtures.
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use spancheck::model::{inventory, Bridge, Inventory};
 
@@ -32,4 +33,18 @@ pub fn beam_25_28(element_length_m: f64, damping_ratio: f64) -> Bridge {
 /// Relative difference |a − b| / |b|.
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
+}
+
+/// Runs the real `spancheck` binary in the repository root: (exit code, stdout, stderr).
+pub fn spancheck(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
