@@ -31,7 +31,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::codes::{Codes, Context, Metrics, Quantity, Status};
 use crate::error::{Error, Result};
@@ -54,7 +54,7 @@ use crate::solver::{moving_force, static_ref, Newmark};
 pub const MAX_HARMONIC: u32 = 10;
 
 /// Version of the `results.json` schema (see `docs/results-schema.md`).
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// Overrides of the inventory's `[sweep]` (from the command line).
 #[derive(Debug, Clone, Default)]
@@ -68,7 +68,7 @@ pub struct Overrides {
 }
 
 /// One run of the grid.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
     /// Track class id or "none".
     pub track: String,
@@ -78,7 +78,7 @@ pub struct RunResult {
     pub seed: Option<u64>,
     /// "ok", "contact_lost", "diverged" (the integration blew up) or "failed" (another error,
     /// e.g. a metric that could not be computed).
-    pub status: &'static str,
+    pub status: String,
     /// Why the run diverged.
     pub error: Option<String>,
     /// Largest dynamic midspan displacement, m (positive downward).
@@ -98,7 +98,7 @@ pub struct RunResult {
 }
 
 /// A predicted resonance speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PredictedResonance {
     /// Harmonic n of the dominant frequency n·v/Lc.
     pub n: u32,
@@ -109,7 +109,7 @@ pub struct PredictedResonance {
 }
 
 /// An observed peak of maximum midspan displacement versus speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObservedResonance {
     /// Track class.
     pub track: String,
@@ -122,12 +122,12 @@ pub struct ObservedResonance {
 }
 
 /// A rule's verdict at one speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RuleVerdict {
     /// Rule id.
     pub rule_id: String,
     /// "pass", "fail" or "not_applicable".
-    pub status: &'static str,
+    pub status: String,
     /// Value of the quantity.
     pub value: Option<f64>,
     /// Limit (upper limit, or the violated bound).
@@ -139,7 +139,7 @@ pub struct RuleVerdict {
 }
 
 /// Verdicts at one speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeedVerdicts {
     /// Speed, m/s.
     pub speed_m_per_s: f64,
@@ -150,7 +150,7 @@ pub struct SpeedVerdicts {
 }
 
 /// The maximum of one metric over the sweep.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Maximum {
     /// Value.
     pub value: f64,
@@ -161,7 +161,7 @@ pub struct Maximum {
 }
 
 /// Everything about one bridge.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BridgeResult {
     /// Bridge id.
     pub id: String,
@@ -200,11 +200,11 @@ pub struct BridgeResult {
     /// Verdicts at the proposed speed.
     pub at_proposed_speed: SpeedVerdicts,
     /// "pass" or "fail" at the proposed speed.
-    pub verdict: &'static str,
+    pub verdict: String,
 }
 
 /// Sweep settings as run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
     /// Grid (before refinement), m/s.
     pub speed_min_m_per_s: f64,
@@ -219,7 +219,7 @@ pub struct Settings {
     /// Train id.
     pub train: String,
     /// Vehicle model.
-    pub model: &'static str,
+    pub model: String,
     /// FRA irregularity class.
     pub irregularity_class: Option<u8>,
     /// Seeds.
@@ -237,12 +237,12 @@ pub struct Settings {
 }
 
 /// The `results.json` document.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AssessResults {
     /// Schema version ([`SCHEMA_VERSION`]).
     pub schema_version: u32,
     /// spancheck version.
-    pub spancheck_version: &'static str,
+    pub spancheck_version: String,
     /// Inventory name.
     pub inventory_name: Option<String>,
     /// Settings.
@@ -255,6 +255,8 @@ pub struct AssessResults {
     pub bridges: Vec<BridgeResult>,
     /// Bridges left out as invalid (`--keep-going`), with the error naming file, line and key.
     pub invalid_bridges: Vec<String>,
+    /// What produced these results (set by the command line; `None` from a library call).
+    pub manifest: Option<crate::manifest::Manifest>,
 }
 
 impl AssessResults {
@@ -345,6 +347,197 @@ pub fn speed_list(
     v
 }
 
+/// What every run of a sweep shares: the train and vehicle model, the speed grid, the track
+/// classes, the rule sets, the integrator and the seeds — resolved once from the inventory and
+/// the overrides, so that [`assess`] and [`rerun`] cannot disagree about any of them.
+struct SweepPlan<'i> {
+    train: &'i crate::model::Train,
+    model: VehicleModel,
+    grid: (f64, f64, f64),
+    tracks: Vec<String>,
+    rule_ids: Vec<String>,
+    rule_sets: Vec<String>,
+    newmark: Newmark,
+    seeds: Vec<Option<u64>>,
+    axles: Vec<crate::model::Axle>,
+    lc: f64,
+    consist: Option<Consist>,
+}
+
+impl<'i> SweepPlan<'i> {
+    fn new(inv: &'i Inventory, codes: &Codes, overrides: &Overrides) -> Result<Self> {
+        let sw = &inv.sweep;
+        let train = pick_train(inv, sw.train.as_deref())?;
+        let model = model_of(&sw.model);
+        let grid = overrides.speeds_m_per_s.unwrap_or((
+            sw.speed_min_m_per_s,
+            sw.speed_max_m_per_s,
+            sw.speed_step_m_per_s,
+        ));
+        if !(grid.0 > 0.0 && grid.1 >= grid.0 && grid.2 > 0.0) {
+            return Err(Error::Usage(format!(
+                "speed range must satisfy 0 < FROM ≤ TO and STEP > 0 (m/s), got {}:{}:{}",
+                grid.0, grid.1, grid.2
+            )));
+        }
+        let tracks: Vec<String> = overrides
+            .tracks
+            .clone()
+            .unwrap_or_else(|| sw.tracks.clone());
+        for t in &tracks {
+            if t != "none" && inv.track(t).is_none() {
+                return Err(Error::Usage(format!(
+                    "{}: no [[track]] with id {t:?} (known: {:?}, or \"none\")",
+                    inv.path.display(),
+                    inv.tracks.iter().map(|t| t.id.as_str()).collect::<Vec<_>>()
+                )));
+            }
+        }
+        let rule_ids: Vec<String> = match overrides.rule_sets.as_ref().or(sw.rule_sets.as_ref()) {
+            Some(ids) => ids.clone(),
+            None => codes
+                .select(&[])?
+                .iter()
+                .map(|s| s.code.id.clone())
+                .collect(),
+        };
+        let id_refs: Vec<&str> = rule_ids.iter().map(String::as_str).collect();
+        let rule_sets: Vec<String> = codes
+            .select(&id_refs)?
+            .iter()
+            .map(|s| s.code.id.clone())
+            .collect();
+        let newmark = Newmark::from_analysis(&inv.analysis);
+        newmark.validate()?;
+        let seeds: Vec<Option<u64>> = match sw.irregularity_class {
+            Some(_) => sw.seeds.iter().copied().map(Some).collect(),
+            None => vec![None],
+        };
+        let consist = match model {
+            VehicleModel::Coach => Some(Consist::coaches(train, &inv.vehicles)),
+            VehicleModel::SprungMass => Some(Consist::sprung_masses(train, &inv.vehicles)),
+            VehicleModel::MovingForce => None,
+        };
+        if model == VehicleModel::MovingForce && sw.irregularity_class.is_some() {
+            return Err(Error::Usage(format!(
+                "{}: [sweep] model = \"moving-force\" cannot follow an irregularity: set irregularity_class = 0",
+                inv.path.display()
+            )));
+        }
+        Ok(SweepPlan {
+            train,
+            model,
+            grid,
+            tracks,
+            rule_ids,
+            rule_sets,
+            newmark,
+            seeds,
+            axles: train.layout(&inv.vehicles).axles,
+            lc: train.characteristic_length_m(&inv.vehicles),
+            consist,
+        })
+    }
+
+    /// Natural frequencies, predicted resonances and the speeds to assess for one bridge.
+    fn bridge_plan<'b>(&self, inv: &Inventory, b: &'b Bridge) -> Result<BridgePlan<'b>> {
+        let proposed_kmh = b
+            .proposed_speed_kmh
+            .or(inv.sweep.proposed_speed_kmh)
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "{}: bridge {:?} has no proposed_speed_kmh and [sweep] gives none",
+                    inv.path.display(),
+                    b.id
+                ))
+            })?;
+        let freqs = modes::bridge_modes(b, 3)?.frequencies_hz;
+        let f1 = freqs[0];
+        let grid = self.grid;
+        let predicted: Vec<PredictedResonance> = (1..=MAX_HARMONIC)
+            .map(|n| f1 * self.lc / f64::from(n))
+            .zip(1..)
+            .filter(|(v, _)| *v >= grid.0 && *v <= grid.1)
+            .map(|(v, n)| PredictedResonance {
+                n,
+                speed_m_per_s: v,
+                s1: v / (2.0 * f1 * b.span_m),
+            })
+            .collect();
+        let pv: Vec<f64> = predicted.iter().map(|p| p.speed_m_per_s).collect();
+        let proposed = proposed_kmh / 3.6;
+        let speeds = speed_list(grid, proposed, &pv, inv.sweep.resonance_refinement);
+        Ok(BridgePlan {
+            bridge: b,
+            freqs,
+            proposed_m_per_s: proposed,
+            predicted,
+            speeds,
+        })
+    }
+
+    fn structure(&self, inv: &Inventory, b: &Bridge, track: &str) -> Result<Structure> {
+        match inv.track(track) {
+            Some(tc) => Structure::with_track(b, tc, inv.analysis.approach_length_m),
+            None => Structure::bridge_only(b),
+        }
+    }
+
+    /// The irregularity profile of one structure and seed (none for a smooth sweep).
+    fn profile(
+        &self,
+        inv: &Inventory,
+        s: &Structure,
+        seed: Option<u64>,
+    ) -> Result<Option<Profile>> {
+        match (inv.sweep.irregularity_class, seed) {
+            (Some(class), Some(seed)) => {
+                let (x0, x1) = s.running_beam().extent();
+                let cfg = IrregularityConfig {
+                    fra_class: class,
+                    seed,
+                    ..IrregularityConfig::default()
+                };
+                Ok(Some(generate_profile(&cfg, x0 - 1.0, x1 + 1.0)?))
+            }
+            _ => Ok(None),
+        }
+    }
+
+    /// One run: the response (the time histories) and its result row.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        s: &Structure,
+        sys: Option<&CoupledSystem<'_>>,
+        profile: Option<&Profile>,
+        track: &str,
+        v: f64,
+        seed: Option<u64>,
+        d_sta: f64,
+        freqs: &[f64],
+    ) -> (RunResult, Option<CoupledResponse>) {
+        let resp: Result<CoupledResponse> = match sys {
+            Some(sys) => match profile {
+                Some(prof) => sys.run(v, &windowed(s, prof)),
+                None => sys.run(v, &Smooth),
+            },
+            None => moving_force::run(s, &self.axles, v, &self.newmark),
+        };
+        let row = run_result(track, v, seed, &resp, d_sta, freqs);
+        (row, resp.ok())
+    }
+}
+
+/// One bridge's share of the sweep.
+struct BridgePlan<'b> {
+    bridge: &'b Bridge,
+    freqs: Vec<f64>,
+    proposed_m_per_s: f64,
+    predicted: Vec<PredictedResonance>,
+    speeds: Vec<f64>,
+}
+
 /// Runs the assessment. `progress` is called (from any thread) after every finished run with
 /// the number of runs done and the total.
 ///
@@ -358,127 +551,33 @@ pub fn assess(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<AssessResults> {
     let sw = &inv.sweep;
-    let train = pick_train(inv, sw.train.as_deref())?;
-    let model = model_of(&sw.model);
-    let grid = overrides.speeds_m_per_s.unwrap_or((
-        sw.speed_min_m_per_s,
-        sw.speed_max_m_per_s,
-        sw.speed_step_m_per_s,
-    ));
-    if !(grid.0 > 0.0 && grid.1 >= grid.0 && grid.2 > 0.0) {
-        return Err(Error::Usage(format!(
-            "speed range must satisfy 0 < FROM ≤ TO and STEP > 0 (m/s), got {}:{}:{}",
-            grid.0, grid.1, grid.2
-        )));
-    }
-    let tracks: Vec<String> = overrides
-        .tracks
-        .clone()
-        .unwrap_or_else(|| sw.tracks.clone());
-    for t in &tracks {
-        if t != "none" && inv.track(t).is_none() {
-            return Err(Error::Usage(format!(
-                "{}: no [[track]] with id {t:?} (known: {:?}, or \"none\")",
-                inv.path.display(),
-                inv.tracks.iter().map(|t| t.id.as_str()).collect::<Vec<_>>()
-            )));
-        }
-    }
-    let rule_ids: Vec<String> = match overrides.rule_sets.as_ref().or(sw.rule_sets.as_ref()) {
-        Some(ids) => ids.clone(),
-        None => codes
-            .select(&[])?
-            .iter()
-            .map(|s| s.code.id.clone())
-            .collect(),
-    };
-    let id_refs: Vec<&str> = rule_ids.iter().map(String::as_str).collect();
-    let selected = codes.select(&id_refs)?;
-    let rule_sets: Vec<String> = selected.iter().map(|s| s.code.id.clone()).collect();
-    let newmark = Newmark::from_analysis(&inv.analysis);
-    newmark.validate()?;
-    let seeds: Vec<Option<u64>> = match sw.irregularity_class {
-        Some(_) => sw.seeds.iter().copied().map(Some).collect(),
-        None => vec![None],
-    };
-    let layout = train.layout(&inv.vehicles);
-    let lc = train.characteristic_length_m(&inv.vehicles);
-    let consist = match model {
-        VehicleModel::Coach => Some(Consist::coaches(train, &inv.vehicles)),
-        VehicleModel::SprungMass => Some(Consist::sprung_masses(train, &inv.vehicles)),
-        VehicleModel::MovingForce => None,
-    };
-    if model == VehicleModel::MovingForce && sw.irregularity_class.is_some() {
-        return Err(Error::Usage(format!(
-            "{}: [sweep] model = \"moving-force\" cannot follow an irregularity: set irregularity_class = 0",
-            inv.path.display()
-        )));
-    }
-
-    // Per bridge: modes, predicted resonances, speeds.
-    struct Plan<'b> {
-        bridge: &'b Bridge,
-        freqs: Vec<f64>,
-        proposed_m_per_s: f64,
-        predicted: Vec<PredictedResonance>,
-        speeds: Vec<f64>,
-    }
-    let mut plans = Vec::new();
-    for b in &inv.bridges {
-        let proposed_kmh = b
-            .proposed_speed_kmh
-            .or(sw.proposed_speed_kmh)
-            .ok_or_else(|| {
-                Error::Usage(format!(
-                    "{}: bridge {:?} has no proposed_speed_kmh and [sweep] gives none",
-                    inv.path.display(),
-                    b.id
-                ))
-            })?;
-        let freqs = modes::bridge_modes(b, 3)?.frequencies_hz;
-        let f1 = freqs[0];
-        let predicted: Vec<PredictedResonance> = (1..=MAX_HARMONIC)
-            .map(|n| f1 * lc / f64::from(n))
-            .zip(1..)
-            .filter(|(v, _)| *v >= grid.0 && *v <= grid.1)
-            .map(|(v, n)| PredictedResonance {
-                n,
-                speed_m_per_s: v,
-                s1: v / (2.0 * f1 * b.span_m),
-            })
-            .collect();
-        let pv: Vec<f64> = predicted.iter().map(|p| p.speed_m_per_s).collect();
-        let proposed = proposed_kmh / 3.6;
-        let speeds = speed_list(grid, proposed, &pv, sw.resonance_refinement);
-        plans.push(Plan {
-            bridge: b,
-            freqs,
-            proposed_m_per_s: proposed,
-            predicted,
-            speeds,
-        });
-    }
+    let plan = SweepPlan::new(inv, codes, overrides)?;
+    let tracks = &plan.tracks;
+    let seeds = &plan.seeds;
+    let plans = inv
+        .bridges
+        .iter()
+        .map(|b| plan.bridge_plan(inv, b))
+        .collect::<Result<Vec<_>>>()?;
 
     // Structures per (bridge, track).
-    let mut structures: Vec<Vec<Structure>> = Vec::new();
-    for p in &plans {
-        let mut row = Vec::new();
-        for t in &tracks {
-            row.push(match inv.track(t) {
-                Some(tc) => Structure::with_track(p.bridge, tc, inv.analysis.approach_length_m)?,
-                None => Structure::bridge_only(p.bridge)?,
-            });
-        }
-        structures.push(row);
-    }
+    let structures: Vec<Vec<Structure>> = plans
+        .iter()
+        .map(|p| {
+            tracks
+                .iter()
+                .map(|t| plan.structure(inv, p.bridge, t))
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<_>>>()?;
     let systems: Vec<Vec<Option<CoupledSystem<'_>>>> = structures
         .iter()
         .map(|row| {
             row.iter()
                 .map(|s| {
-                    consist
+                    plan.consist
                         .as_ref()
-                        .map(|c| CoupledSystem::new(s, c, newmark))
+                        .map(|c| CoupledSystem::new(s, c, plan.newmark))
                         .transpose()
                 })
                 .collect::<Result<Vec<_>>>()
@@ -488,22 +587,16 @@ pub fn assess(
         .iter()
         .map(|row| {
             row.iter()
-                .map(|s| static_ref::max_static_midspan(s, &layout.axles).map(|x| x.0))
+                .map(|s| static_ref::max_static_midspan(s, &plan.axles).map(|x| x.0))
                 .collect::<Result<Vec<_>>>()
         })
         .collect::<Result<Vec<_>>>()?;
     let mut profiles: BTreeMap<(usize, usize, u64), Profile> = BTreeMap::new();
-    if let Some(class) = sw.irregularity_class {
-        for (bi, row) in structures.iter().enumerate() {
-            for (ti, s) in row.iter().enumerate() {
-                let (x0, x1) = s.running_beam().extent();
-                for seed in seeds.iter().flatten() {
-                    let cfg = IrregularityConfig {
-                        fra_class: class,
-                        seed: *seed,
-                        ..IrregularityConfig::default()
-                    };
-                    profiles.insert((bi, ti, *seed), generate_profile(&cfg, x0 - 1.0, x1 + 1.0)?);
+    for (bi, row) in structures.iter().enumerate() {
+        for (ti, s) in row.iter().enumerate() {
+            for seed in seeds.iter().flatten() {
+                if let Some(p) = plan.profile(inv, s, Some(*seed))? {
+                    profiles.insert((bi, ti, *seed), p);
                 }
             }
         }
@@ -526,18 +619,17 @@ pub fn assess(
         .par_iter()
         .map(|&(bi, ti, si, ki)| {
             let p = &plans[bi];
-            let v = p.speeds[si];
             let seed = seeds[ki];
-            let s = &structures[bi][ti];
-            let d_sta = statics[bi][ti];
-            let resp: Result<CoupledResponse> = match &systems[bi][ti] {
-                Some(sys) => match seed.and_then(|k| profiles.get(&(bi, ti, k))) {
-                    Some(prof) => sys.run(v, &windowed(s, prof)),
-                    None => sys.run(v, &Smooth),
-                },
-                None => moving_force::run(s, &layout.axles, v, &newmark),
-            };
-            let out = run_result(&tracks[ti], v, seed, resp, d_sta, &p.freqs);
+            let (out, _) = plan.run(
+                &structures[bi][ti],
+                systems[bi][ti].as_ref(),
+                seed.and_then(|k| profiles.get(&(bi, ti, k))),
+                &tracks[ti],
+                p.speeds[si],
+                seed,
+                statics[bi][ti],
+                &p.freqs,
+            );
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(n, total);
             out
@@ -545,6 +637,7 @@ pub fn assess(
         .collect();
 
     // Aggregate per bridge.
+    let id_refs: Vec<&str> = plan.rule_ids.iter().map(String::as_str).collect();
     let mut bridges = Vec::with_capacity(plans.len());
     let mut offset = 0;
     for (bi, p) in plans.iter().enumerate() {
@@ -563,7 +656,7 @@ pub fn assess(
             &p.predicted,
             &p.speeds,
             mine,
-            &tracks,
+            tracks,
             codes,
             &id_refs,
             statics_map,
@@ -572,38 +665,89 @@ pub fn assess(
     let passed = bridges.iter().filter(|b| b.verdict == "pass").count();
     Ok(AssessResults {
         schema_version: SCHEMA_VERSION,
-        spancheck_version: env!("CARGO_PKG_VERSION"),
+        spancheck_version: env!("CARGO_PKG_VERSION").to_string(),
         inventory_name: inv.name.clone(),
         settings: Settings {
-            speed_min_m_per_s: grid.0,
-            speed_max_m_per_s: grid.1,
-            speed_step_m_per_s: grid.2,
+            speed_min_m_per_s: plan.grid.0,
+            speed_max_m_per_s: plan.grid.1,
+            speed_step_m_per_s: plan.grid.2,
             resonance_refinement: sw.resonance_refinement,
-            tracks,
-            train: train.id.clone(),
-            model: model.name(),
+            tracks: plan.tracks.clone(),
+            train: plan.train.id.clone(),
+            model: plan.model.name().to_string(),
             irregularity_class: sw.irregularity_class,
             seeds: sw
                 .irregularity_class
                 .map_or_else(Vec::new, |_| sw.seeds.clone()),
-            rule_sets,
-            dt_s: newmark.dt_s,
-            newmark_beta: newmark.beta,
-            newmark_gamma: newmark.gamma,
+            rule_sets: plan.rule_sets.clone(),
+            dt_s: plan.newmark.dt_s,
+            newmark_beta: plan.newmark.beta,
+            newmark_gamma: plan.newmark.gamma,
             approach_length_m: inv.analysis.approach_length_m,
         },
         bridges_passed: passed,
         bridges_failed: bridges.len() - passed,
         bridges,
         invalid_bridges: Vec::new(),
+        manifest: None,
     })
+}
+
+/// Re-runs one point of an assessment's grid exactly as [`assess`] ran it (same structure,
+/// static reference, irregularity profile and integrator), returning its result row and, when
+/// the run completed, its time histories. Used by `spancheck verify` to check a stored result
+/// and by the reports for the time history at the governing resonance speed.
+///
+/// # Errors
+/// Unknown bridge or track ids, or any error [`assess`] would give for these inputs.
+pub fn rerun(
+    inv: &Inventory,
+    codes: &Codes,
+    overrides: &Overrides,
+    bridge_id: &str,
+    track: &str,
+    speed_m_per_s: f64,
+    seed: Option<u64>,
+) -> Result<(RunResult, Option<CoupledResponse>)> {
+    let plan = SweepPlan::new(inv, codes, overrides)?;
+    let b = inv.bridge(bridge_id).ok_or_else(|| {
+        Error::Usage(format!(
+            "{}: no [[bridge]] with id {bridge_id:?}",
+            inv.path.display()
+        ))
+    })?;
+    if !plan.tracks.iter().any(|t| t == track) {
+        return Err(Error::Usage(format!(
+            "track {track:?} is not among the assessed track classes {:?}",
+            plan.tracks
+        )));
+    }
+    let bp = plan.bridge_plan(inv, b)?;
+    let s = plan.structure(inv, b, track)?;
+    let sys = plan
+        .consist
+        .as_ref()
+        .map(|c| CoupledSystem::new(&s, c, plan.newmark))
+        .transpose()?;
+    let d_sta = static_ref::max_static_midspan(&s, &plan.axles)?.0;
+    let profile = plan.profile(inv, &s, seed)?;
+    Ok(plan.run(
+        &s,
+        sys.as_ref(),
+        profile.as_ref(),
+        track,
+        speed_m_per_s,
+        seed,
+        d_sta,
+        &bp.freqs,
+    ))
 }
 
 fn run_result(
     track: &str,
     v: f64,
     seed: Option<u64>,
-    resp: Result<CoupledResponse>,
+    resp: &Result<CoupledResponse>,
     d_sta: f64,
     freqs: &[f64],
 ) -> RunResult {
@@ -611,7 +755,7 @@ fn run_result(
         track: track.to_string(),
         speed_m_per_s: v,
         seed,
-        status: "ok",
+        status: "ok".into(),
         error: None,
         max_midspan_displacement_m: None,
         impact_factor: None,
@@ -626,20 +770,20 @@ fn run_result(
         Err(e) => {
             return RunResult {
                 status: if matches!(e, Error::Diverged { .. }) {
-                    "diverged"
+                    "diverged".into()
                 } else {
-                    "failed"
+                    "failed".into()
                 },
                 error: Some(e.to_string()),
                 ..base
             }
         }
     };
-    let m = match metrics::compute(&r, freqs[0], freqs[2]) {
+    let m = match metrics::compute(r, freqs[0], freqs[2]) {
         Ok(m) => Some(m),
         Err(e) => {
             return RunResult {
-                status: "failed",
+                status: "failed".into(),
                 error: Some(format!("metrics could not be computed: {e}")),
                 ..base
             }
@@ -648,9 +792,9 @@ fn run_result(
     let d = r.max_midspan_displacement_m();
     RunResult {
         status: if r.contact_loss.is_some() {
-            "contact_lost"
+            "contact_lost".into()
         } else {
-            "ok"
+            "ok".into()
         },
         max_midspan_displacement_m: Some(d),
         impact_factor: Some((d - d_sta) / d_sta),
@@ -800,7 +944,8 @@ fn verdicts_at(
                 Status::Pass => "pass",
                 Status::Fail => "fail",
                 Status::NotApplicable { .. } => "not_applicable",
-            },
+            }
+            .to_string(),
             value: vd.value,
             limit: vd.limit.as_ref().map(|l| governing_limit(l, vd.value)),
             utilisation: vd.utilisation,
@@ -817,7 +962,7 @@ fn verdicts_at(
     let lost = runs.iter().filter(|r| r.status == "contact_lost").count();
     verdicts.push(RuleVerdict {
         rule_id: "SPANCHECK-RUN".into(),
-        status: if diverged > 0 { "fail" } else { "pass" },
+        status: if diverged > 0 { "fail" } else { "pass" }.to_string(),
         value: Some(diverged as f64),
         limit: Some(0.0),
         utilisation: None,
@@ -825,7 +970,7 @@ fn verdicts_at(
     });
     verdicts.push(RuleVerdict {
         rule_id: "SPANCHECK-CONTACT".into(),
-        status: if lost > 0 { "fail" } else { "pass" },
+        status: if lost > 0 { "fail" } else { "pass" }.to_string(),
         value: runs
             .iter()
             .filter_map(|r| r.min_contact_force_n)
@@ -973,6 +1118,6 @@ fn aggregate(
         permissible_speed_kmh: permissible.map(|v| v * 3.6),
         governing_rule: governing,
         at_proposed_speed: at_proposed,
-        verdict: if pass { "pass" } else { "fail" },
+        verdict: if pass { "pass" } else { "fail" }.to_string(),
     })
 }

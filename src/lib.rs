@@ -31,6 +31,7 @@ pub mod assess;
 pub mod codes;
 pub mod error;
 pub mod fe;
+pub mod manifest;
 pub mod metrics;
 pub mod model;
 pub mod numeric;

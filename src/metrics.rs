@@ -9,14 +9,14 @@
 //!
 //! Every metric is over the whole run: approach, crossing and the free vibration after it.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
 use crate::signal::{deck, fta, gb10070, iso2631, sperling};
 use crate::solver::coupled::CoupledResponse;
 
 /// Derived metrics of one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunMetrics {
     /// Sperling ride index Wz of the worst coach (vertical, carbody centre); `None` without
     /// vehicle bodies (moving forces).

@@ -14,6 +14,8 @@ use spancheck::signal::irregularity::IrregularityConfig;
 use spancheck::solver::vehicle::VehicleModel;
 use spancheck::{simulate, Error};
 
+mod output;
+
 /// Exit status: every check passed / the job succeeded.
 pub const EXIT_OK: u8 = 0;
 /// Exit status: at least one check failed.
@@ -59,9 +61,10 @@ struct AssessArgs {
     /// Directory of rule tables.
     #[arg(long, default_value = "codes")]
     codes: PathBuf,
-    /// Output formats (comma-separated). Only json is available yet; html and pdf reports
-    /// are open work.
-    #[arg(long, default_value = "json", value_delimiter = ',')]
+    /// Output formats (comma-separated): json, html, pdf. `results.json` and the per-bridge
+    /// CSVs are always written (verify and merge read them); html adds `report.html`, pdf adds
+    /// `report.pdf` (needs the `typst` CLI).
+    #[arg(long, default_value = "json,html", value_delimiter = ',')]
     format: Vec<String>,
     /// Speed grid FROM:TO:STEP in m/s (default: the inventory's [sweep]).
     #[arg(long, value_name = "FROM:TO:STEP")]
@@ -302,7 +305,7 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
     };
     let (summary, response) = simulate::run(&req)?;
     if let Some(path) = &a.history {
-        write_atomically(path, |w| response.write_history_csv(w))?;
+        output::write_atomically(path, |w| response.write_history_csv(w))?;
     }
     if a.json {
         emit(&(serde_json::to_string_pretty(&summary)? + "\n"))?;
@@ -365,14 +368,7 @@ fn parse_speeds(s: &str) -> anyhow::Result<(f64, f64, f64)> {
 }
 
 fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
-    for f in &a.format {
-        if f != "json" {
-            return Err(Error::Usage(format!(
-                "--format {f}: only json is available in this version (HTML and PDF reports are not built yet)"
-            ))
-            .into());
-        }
-    }
+    let formats = output::parse_formats(&a.format)?;
     let (inv, invalid) = if a.keep_going {
         inventory::load_keep_going(&a.inventory)?
     } else {
@@ -415,21 +411,14 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         pool.install(|| spancheck::assess::assess(&inv, &codes, &overrides, &progress))?;
     results.invalid_bridges = invalid.iter().map(ToString::to_string).collect();
     bar.finish_and_clear();
-    std::fs::create_dir_all(&a.out).map_err(|source| Error::Io {
-        action: "create",
-        path: a.out.clone(),
-        source,
-    })?;
-    for b in &results.bridges {
-        let path = a.out.join(format!("{}.csv", b.id));
-        write_atomically(&path, |w| {
-            spancheck::assess::AssessResults::write_bridge_csv(b, w)
-        })?;
-    }
-    let json = serde_json::to_string_pretty(&results)? + "\n";
-    write_atomically(&a.out.join("results.json"), |w| {
-        w.write_all(json.as_bytes())
-    })?;
+    results.manifest = Some(output::manifest(
+        &a.inventory,
+        &a.codes,
+        &codes,
+        &results.settings.rule_sets,
+        &overrides,
+    )?);
+    output::write_outputs(&inv, &codes, &overrides, &results, &a.out, &formats)?;
     emit(&summary_table(&results))?;
     Ok(if !invalid.is_empty() {
         EXIT_INPUT
@@ -490,35 +479,4 @@ fn summary_table(r: &spancheck::assess::AssessResults) -> String {
         r.bridges_failed
     );
     s
-}
-
-/// Writes a file through a temporary sibling and a rename, so that no truncated file is ever
-/// left under the final name.
-fn write_atomically(
-    path: &std::path::Path,
-    f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
-    ));
-    let file = std::fs::File::create(&tmp).map_err(|source| Error::Io {
-        action: "create",
-        path: tmp.clone(),
-        source,
-    })?;
-    let mut w = std::io::BufWriter::new(file);
-    f(&mut w)
-        .and_then(|()| w.flush())
-        .map_err(|source| Error::Io {
-            action: "write",
-            path: tmp.clone(),
-            source,
-        })?;
-    std::fs::rename(&tmp, path).map_err(|source| Error::Io {
-        action: "rename into",
-        path: path.to_path_buf(),
-        source,
-    })?;
-    Ok(())
 }

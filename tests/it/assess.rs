@@ -41,7 +41,7 @@ fn small_inventory_end_to_end() {
     assert!(stdout.contains("2 bridges: 1 pass, 1 fail"), "{stdout}");
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
-    assert_eq!(r["schema_version"], 1);
+    assert_eq!(r["schema_version"], 2);
     let bridges = r["bridges"].as_array().unwrap();
     assert_eq!(bridges.len(), 2);
     for b in bridges {
@@ -175,9 +175,12 @@ fn malformed_inventories_and_arguments_exit_2_with_located_messages() {
         &["--rule-sets", "no-such-code"],
     );
     assert_eq!(code, 2, "{err}");
-    let (code, _, err) = assess(&repo(FIXTURE), &dir.join("z"), &["--format", "pdf"]);
+    let (code, _, err) = assess(&repo(FIXTURE), &dir.join("z"), &["--format", "docx"]);
     assert_eq!(code, 2);
-    assert!(err.contains("only json"), "{err}");
+    assert!(
+        err.contains("expected a comma-separated list of json, html, pdf"),
+        "{err}"
+    );
 }
 
 #[test]

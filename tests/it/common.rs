@@ -35,10 +35,16 @@ pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// Runs the real `spancheck` binary in the repository root: (exit code, stdout, stderr).
+/// `SOURCE_DATE_EPOCH` the tests run the binary with (2025-12-13T00:00:00Z), so that the
+/// manifest date, and with it every output byte, is reproducible.
+pub const SOURCE_DATE_EPOCH: &str = "1765584000";
+
+/// Runs the real `spancheck` binary in the repository root with [`SOURCE_DATE_EPOCH`]:
+/// (exit code, stdout, stderr).
 pub fn spancheck(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
         .args(args)
+        .env("SOURCE_DATE_EPOCH", SOURCE_DATE_EPOCH)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("binary runs");

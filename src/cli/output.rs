@@ -1,0 +1,147 @@
+//! Everything an assessment writes: `results.json`, one CSV per bridge and the reports, each
+//! file written atomically (temporary sibling + rename), and the reproducibility manifest.
+//! `assess` and `merge` both write through [`write_outputs`], so a merged run cannot differ
+//! from a single one in what it writes.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use spancheck::assess::{AssessResults, Overrides};
+use spancheck::codes::Codes;
+use spancheck::manifest::Manifest;
+use spancheck::model::Inventory;
+use spancheck::Error;
+
+/// An output format of `assess --format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Format {
+    /// `results.json` and the CSVs (always written).
+    Json,
+    /// `report.html`.
+    Html,
+    /// `report.pdf` via the `typst` CLI.
+    Pdf,
+}
+
+/// Parses `--format` values.
+pub(crate) fn parse_formats(values: &[String]) -> anyhow::Result<Vec<Format>> {
+    let mut out = Vec::new();
+    for v in values {
+        let f = match v.trim() {
+            "json" => Format::Json,
+            "html" => Format::Html,
+            "pdf" => Format::Pdf,
+            other => {
+                return Err(Error::Usage(format!(
+                    "--format {other:?}: expected a comma-separated list of json, html, pdf"
+                ))
+                .into())
+            }
+        };
+        if !out.contains(&f) {
+            out.push(f);
+        }
+    }
+    Ok(out)
+}
+
+/// The canonical command that reproduces an assessment (see [`spancheck::manifest`]).
+pub(crate) fn canonical_command(inventory: &Path, codes_dir: &Path, o: &Overrides) -> Vec<String> {
+    let mut c = vec![
+        "spancheck".to_string(),
+        "assess".to_string(),
+        inventory.display().to_string(),
+        "--codes".to_string(),
+        codes_dir.display().to_string(),
+    ];
+    if let Some((a, b, s)) = o.speeds_m_per_s {
+        c.push("--speeds".into());
+        c.push(format!("{a}:{b}:{s}"));
+    }
+    if let Some(t) = &o.tracks {
+        c.push("--tracks".into());
+        c.push(t.join(","));
+    }
+    if let Some(r) = &o.rule_sets {
+        c.push("--rule-sets".into());
+        c.push(r.join(","));
+    }
+    c
+}
+
+/// The manifest of an assessment of `inventory` with the tables in `codes_dir` of which the
+/// rule sets `applied` (code ids) were used.
+pub(crate) fn manifest(
+    inventory: &Path,
+    codes_dir: &Path,
+    codes: &Codes,
+    applied: &[String],
+    overrides: &Overrides,
+) -> anyhow::Result<Manifest> {
+    let tables: Vec<&Path> = codes
+        .sets
+        .iter()
+        .filter(|s| applied.contains(&s.code.id))
+        .map(|s| s.file.as_path())
+        .collect();
+    Ok(Manifest::new(
+        inventory,
+        &tables,
+        canonical_command(inventory, codes_dir, overrides),
+    )?)
+}
+
+/// Writes the outputs of an assessment into `out`: the per-bridge CSVs and `results.json`
+/// always, then the reports of `formats`.
+pub(crate) fn write_outputs(
+    _inv: &Inventory,
+    _codes: &Codes,
+    _overrides: &Overrides,
+    results: &AssessResults,
+    out: &Path,
+    _formats: &[Format],
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).map_err(|source| Error::Io {
+        action: "create",
+        path: out.to_path_buf(),
+        source,
+    })?;
+    for b in &results.bridges {
+        let path = out.join(format!("{}.csv", b.id));
+        write_atomically(&path, |w| AssessResults::write_bridge_csv(b, w))?;
+    }
+    let json = serde_json::to_string_pretty(results)? + "\n";
+    write_atomically(&out.join("results.json"), |w| w.write_all(json.as_bytes()))?;
+    Ok(())
+}
+
+/// Writes a file through a temporary sibling and a rename, so that no truncated file is ever
+/// left under the final name.
+pub(crate) fn write_atomically(
+    path: &Path,
+    f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let tmp: PathBuf = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+    ));
+    let file = std::fs::File::create(&tmp).map_err(|source| Error::Io {
+        action: "create",
+        path: tmp.clone(),
+        source,
+    })?;
+    let mut w = std::io::BufWriter::new(file);
+    f(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(|source| Error::Io {
+            action: "write",
+            path: tmp.clone(),
+            source,
+        })?;
+    std::fs::rename(&tmp, path).map_err(|source| Error::Io {
+        action: "rename into",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(())
+}

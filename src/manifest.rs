@@ -1,0 +1,177 @@
+//! The reproducibility manifest of an assessment: what produced a `results.json` — the
+//! spancheck version and git revision, the SHA-256 of the inventory and of every rule table
+//! used, the command that reproduces it, and the date.
+//!
+//! The date is `SOURCE_DATE_EPOCH` when that is set (the reproducible-builds convention), so
+//! the same inputs give byte-identical results and reports; otherwise the wall clock.
+//!
+//! The command is the canonical single-machine `spancheck assess` invocation that gives the
+//! same results — only the options that change results appear (speeds, tracks, rule sets);
+//! where the output went, how many threads ran and whether the run was sharded do not, so a
+//! sharded-and-merged run and a single run carry the same manifest.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Result};
+
+/// One input file and its hash.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct HashedFile {
+    /// The path as it was given (relative paths are relative to the working directory of the
+    /// run).
+    pub path: String,
+    /// SHA-256 of the file's bytes, lower-case hex.
+    pub sha256: String,
+}
+
+impl HashedFile {
+    /// Hashes the file at `path`.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be read.
+    pub fn of(path: &Path) -> Result<HashedFile> {
+        Ok(HashedFile {
+            path: path.display().to_string(),
+            sha256: sha256_file(path)?,
+        })
+    }
+}
+
+/// What produced a results file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// spancheck's version.
+    pub spancheck_version: String,
+    /// Git revision of the build (`-dirty` when built from a modified tree, `unknown` outside
+    /// a checkout).
+    pub git_revision: String,
+    /// The canonical command that reproduces the results (see the module docs).
+    pub command: Vec<String>,
+    /// Date of the run, RFC 3339, UTC.
+    pub date: String,
+    /// Where the date came from: `"SOURCE_DATE_EPOCH"` or `"clock"`.
+    pub date_source: String,
+    /// The inventory.
+    pub inventory: HashedFile,
+    /// Every rule table whose rule sets were applied, in file-name order.
+    pub rule_tables: Vec<HashedFile>,
+}
+
+/// Git revision spancheck was built from.
+pub const GIT_REVISION: &str = env!("SPANCHECK_GIT_REVISION");
+
+/// SHA-256 of a file, lower-case hex.
+///
+/// # Errors
+/// [`Error::Io`] when the file cannot be read.
+pub fn sha256_file(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        action: "read",
+        path: path.to_owned(),
+        source,
+    })?;
+    Ok(sha256_hex(&bytes))
+}
+
+/// SHA-256 of bytes, lower-case hex.
+#[must_use]
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use std::fmt::Write;
+    Sha256::digest(bytes)
+        .iter()
+        .fold(String::with_capacity(64), |mut s, b| {
+            let _ = write!(s, "{b:02x}");
+            s
+        })
+}
+
+/// The date of a run: `SOURCE_DATE_EPOCH` (seconds since 1970, UTC) when set, else now.
+/// Returns (RFC 3339 date, source, seconds since the epoch).
+///
+/// # Errors
+/// [`Error::Usage`] when `SOURCE_DATE_EPOCH` is set but is not a non-negative integer.
+pub fn run_date() -> Result<(String, &'static str, u64)> {
+    let (secs, source) = match std::env::var("SOURCE_DATE_EPOCH") {
+        Ok(s) => (
+            s.trim().parse::<u64>().map_err(|_| {
+                Error::Usage(format!(
+                    "SOURCE_DATE_EPOCH={s:?}: expected whole seconds since 1970-01-01 UTC"
+                ))
+            })?,
+            "SOURCE_DATE_EPOCH",
+        ),
+        Err(_) => (
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs()),
+            "clock",
+        ),
+    };
+    let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(secs);
+    Ok((
+        humantime::format_rfc3339_seconds(t).to_string(),
+        source,
+        secs,
+    ))
+}
+
+impl Manifest {
+    /// Builds the manifest of an assessment of `inventory` with the rule tables `tables` and the
+    /// canonical `command`.
+    ///
+    /// # Errors
+    /// An input file cannot be read, or `SOURCE_DATE_EPOCH` is malformed.
+    pub fn new(inventory: &Path, tables: &[&Path], command: Vec<String>) -> Result<Manifest> {
+        let (date, source, _) = run_date()?;
+        Ok(Manifest {
+            spancheck_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: GIT_REVISION.to_string(),
+            command,
+            date,
+            date_source: source.to_string(),
+            inventory: HashedFile::of(inventory)?,
+            rule_tables: tables
+                .iter()
+                .map(|p| HashedFile::of(p))
+                .collect::<Result<Vec<_>>>()?,
+        })
+    }
+
+    /// The inputs whose current hash differs from the recorded one (or that cannot be read),
+    /// as human-readable lines; empty when all match.
+    #[must_use]
+    pub fn changed_inputs(&self) -> Vec<String> {
+        std::iter::once(&self.inventory)
+            .chain(&self.rule_tables)
+            .filter_map(|f| match sha256_file(Path::new(&f.path)) {
+                Ok(h) if h == f.sha256 => None,
+                Ok(h) => Some(format!(
+                    "{}: SHA-256 is {h}, the results record {}",
+                    f.path, f.sha256
+                )),
+                Err(e) => Some(format!("{}: {e}", f.path)),
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sha256_of_known_strings() {
+        // FIPS 180-2 appendix B.1 and the empty message.
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        assert_eq!(
+            sha256_hex(b""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+    }
+}
