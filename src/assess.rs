@@ -57,7 +57,7 @@ pub const MAX_HARMONIC: u32 = 10;
 pub const SCHEMA_VERSION: u32 = 2;
 
 /// Overrides of the inventory's `[sweep]` (from the command line).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
     /// `(from, to, step)` in m/s.
     pub speeds_m_per_s: Option<(f64, f64, f64)>,

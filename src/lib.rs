@@ -35,8 +35,10 @@ pub mod manifest;
 pub mod metrics;
 pub mod model;
 pub mod numeric;
+pub mod report;
 pub mod signal;
 pub mod simulate;
 pub mod solver;
+pub mod verify;
 
 pub use error::{Error, InputError, Result};

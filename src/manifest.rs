@@ -158,6 +158,70 @@ impl Manifest {
     }
 }
 
+/// The inputs named by a manifest's canonical command: inventory path, rule-table directory
+/// and the result-changing overrides.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CommandInputs {
+    /// Inventory file.
+    pub inventory: std::path::PathBuf,
+    /// Rule-table directory.
+    pub codes_dir: std::path::PathBuf,
+    /// `--speeds`, `--tracks`, `--rule-sets`.
+    pub overrides: crate::assess::Overrides,
+}
+
+impl Manifest {
+    /// Parses the canonical command back into its inputs.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the command is not a canonical `spancheck assess` command.
+    pub fn command_inputs(&self) -> Result<CommandInputs> {
+        let bad = |why: &str| {
+            Error::Usage(format!(
+                "manifest command {:?} is not a canonical `spancheck assess` command: {why}",
+                self.command.join(" ")
+            ))
+        };
+        let c = &self.command;
+        if c.len() < 3 || c[0] != "spancheck" || c[1] != "assess" {
+            return Err(bad("it must start with `spancheck assess <inventory>`"));
+        }
+        let mut out = CommandInputs {
+            inventory: c[2].clone().into(),
+            codes_dir: "codes".into(),
+            overrides: crate::assess::Overrides::default(),
+        };
+        let mut i = 3;
+        while i < c.len() {
+            let value = c
+                .get(i + 1)
+                .ok_or_else(|| bad("an option lacks its value"))?;
+            let list = || value.split(',').map(str::to_string).collect::<Vec<_>>();
+            match c[i].as_str() {
+                "--codes" => out.codes_dir = value.into(),
+                "--tracks" => out.overrides.tracks = Some(list()),
+                "--rule-sets" => out.overrides.rule_sets = Some(list()),
+                "--speeds" => {
+                    let p: Vec<f64> = value
+                        .split(':')
+                        .map(|x| {
+                            x.parse::<f64>()
+                                .map_err(|_| bad("--speeds is not FROM:TO:STEP"))
+                        })
+                        .collect::<Result<_>>()?;
+                    if p.len() != 3 {
+                        return Err(bad("--speeds is not FROM:TO:STEP"));
+                    }
+                    out.overrides.speeds_m_per_s = Some((p[0], p[1], p[2]));
+                }
+                other => return Err(bad(&format!("unknown option {other:?}"))),
+            }
+            i += 2;
+        }
+        Ok(out)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

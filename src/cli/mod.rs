@@ -49,6 +49,29 @@ enum Command {
     /// Rule tables: validate them and run their golden examples, or list their rules.
     #[command(subcommand)]
     Codes(CodesCommand),
+    /// Check that a results.json still follows from its inputs: re-hash the inventory and rule
+    /// tables its manifest names and re-run a sample of its runs (all with --all). Exit 0 when
+    /// everything matches bit for bit, 1 when anything differs, 2 on bad input.
+    Verify(VerifyArgs),
+}
+
+#[derive(Debug, Args)]
+struct VerifyArgs {
+    /// The results file written by `spancheck assess`.
+    results: PathBuf,
+    /// Re-run the whole assessment instead of a sample.
+    #[arg(long)]
+    all: bool,
+    /// Number of runs in the sample (at least the governing and proposed-speed run of every
+    /// bridge).
+    #[arg(long, default_value_t = 8)]
+    sample: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -81,6 +104,16 @@ struct AssessArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Report sign-off: prepared by NAME or NAME,YYYY-MM-DD (overrides the inventory's
+    /// `[signoff]`; blank lines are left for hand signing).
+    #[arg(long, value_name = "NAME[,DATE]")]
+    prepared_by: Option<String>,
+    /// Report sign-off: checked by NAME or NAME,YYYY-MM-DD.
+    #[arg(long, value_name = "NAME[,DATE]")]
+    checked_by: Option<String>,
+    /// Report sign-off: approved by NAME or NAME,YYYY-MM-DD.
+    #[arg(long, value_name = "NAME[,DATE]")]
+    approved_by: Option<String>,
     /// Set invalid [[bridge]] entries aside (listed on stderr and in results.json), assess the
     /// valid ones, and exit 2 at the end. Without it an invalid entry stops before any run.
     #[arg(long)]
@@ -215,6 +248,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Modes(a) => cmd_modes(&a),
         Command::Simulate(a) => cmd_simulate(&a),
         Command::Assess(a) => cmd_assess(&a),
+        Command::Verify(a) => cmd_verify(&a),
         Command::Codes(c) => {
             let out = match &c {
                 CodesCommand::Check { dir } => spancheck::codes::run_check(dir),
@@ -369,6 +403,7 @@ fn parse_speeds(s: &str) -> anyhow::Result<(f64, f64, f64)> {
 
 fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     let formats = output::parse_formats(&a.format)?;
+    output::check_formats(&formats)?;
     let (inv, invalid) = if a.keep_going {
         inventory::load_keep_going(&a.inventory)?
     } else {
@@ -378,27 +413,18 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         eprintln!("skipped invalid bridge: {e}");
     }
     let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
+    let signoff = output::signoff(
+        &inv,
+        a.prepared_by.as_deref(),
+        a.checked_by.as_deref(),
+        a.approved_by.as_deref(),
+    )?;
     let overrides = spancheck::assess::Overrides {
         speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
         tracks: a.tracks.clone(),
         rule_sets: a.rule_sets.clone(),
     };
-    let bar = if a.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(0),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} assess [{bar:30}] {pos}/{len} runs  {per_sec}  eta {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        b
-    };
+    let bar = progress_bar(a.quiet, "assess");
     let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
@@ -418,7 +444,9 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         &results.settings.rule_sets,
         &overrides,
     )?);
-    output::write_outputs(&inv, &codes, &overrides, &results, &a.out, &formats)?;
+    output::write_outputs(
+        &inv, &codes, &overrides, &signoff, &results, &a.out, &formats,
+    )?;
     emit(&summary_table(&results))?;
     Ok(if !invalid.is_empty() {
         EXIT_INPUT
@@ -427,6 +455,80 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     } else {
         EXIT_FAIL
     })
+}
+
+/// A progress bar on stderr (hidden with `--quiet`).
+fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b =
+        indicatif::ProgressBar::with_draw_target(Some(0), indicatif::ProgressDrawTarget::stderr());
+    b.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} [{{bar:30}}] {{pos}}/{{len}} runs  {{per_sec}}  eta {{eta}}"
+        ))
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    b
+}
+
+fn cmd_verify(a: &VerifyArgs) -> anyhow::Result<u8> {
+    let text = std::fs::read_to_string(&a.results).map_err(|source| Error::Io {
+        action: "read",
+        path: a.results.clone(),
+        source,
+    })?;
+    let results: spancheck::assess::AssessResults = serde_json::from_str(&text).map_err(|e| {
+        Error::Usage(format!(
+            "{}: not a spancheck results file (schema {}): {e}",
+            a.results.display(),
+            spancheck::assess::SCHEMA_VERSION
+        ))
+    })?;
+    let bar = progress_bar(a.quiet, "verify");
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs.unwrap_or(0))
+        .build()
+        .context("failed to start worker threads")?;
+    let report =
+        pool.install(|| spancheck::verify::verify(&results, a.all, a.sample, &progress))?;
+    bar.finish_and_clear();
+    let mut out = String::new();
+    if let Some(n) = &report.build_note {
+        out += &format!("note: {n}\n");
+    }
+    for c in &report.changed_inputs {
+        out += &format!("CHANGED input {c}\n");
+    }
+    if !report.changed_inputs.is_empty() {
+        out += "runs not re-run: the inputs differ from those the results were computed from\n";
+    }
+    for d in &report.differences {
+        out += &format!("DIFFERS {d}\n");
+    }
+    out += &format!(
+        "{}: inputs {}, {} runs re-run, {} differ\n",
+        if report.ok() {
+            "verified"
+        } else {
+            "NOT verified"
+        },
+        if report.changed_inputs.is_empty() {
+            "unchanged"
+        } else {
+            "changed"
+        },
+        report.rerun.len(),
+        report.differences.len()
+    );
+    emit(&out)?;
+    Ok(if report.ok() { EXIT_OK } else { EXIT_FAIL })
 }
 
 fn summary_table(r: &spancheck::assess::AssessResults) -> String {

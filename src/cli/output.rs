@@ -6,10 +6,12 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use anyhow::Context;
 use spancheck::assess::{AssessResults, Overrides};
 use spancheck::codes::Codes;
 use spancheck::manifest::Manifest;
-use spancheck::model::Inventory;
+use spancheck::model::{Inventory, Signoff, SignoffEntry};
+use spancheck::report::{self, pdf};
 use spancheck::Error;
 
 /// An output format of `assess --format`.
@@ -91,15 +93,26 @@ pub(crate) fn manifest(
     )?)
 }
 
+/// Fails early (before any run) when `--format pdf` is asked for and typst cannot be run.
+pub(crate) fn check_formats(formats: &[Format]) -> anyhow::Result<()> {
+    if formats.contains(&Format::Pdf) {
+        pdf::typst_version().map_err(|e| Error::Usage(e.to_string()))?;
+    }
+    Ok(())
+}
+
 /// Writes the outputs of an assessment into `out`: the per-bridge CSVs and `results.json`
-/// always, then the reports of `formats`.
+/// always, then the reports of `formats` (`report.html`; `report.pdf` with its Typst sources
+/// and figures in `report-src/`). Every file is complete or absent: each is written to a
+/// temporary sibling and renamed.
 pub(crate) fn write_outputs(
-    _inv: &Inventory,
-    _codes: &Codes,
-    _overrides: &Overrides,
+    inv: &Inventory,
+    codes: &Codes,
+    overrides: &Overrides,
+    signoff: &Signoff,
     results: &AssessResults,
     out: &Path,
-    _formats: &[Format],
+    formats: &[Format],
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).map_err(|source| Error::Io {
         action: "create",
@@ -112,6 +125,37 @@ pub(crate) fn write_outputs(
     }
     let json = serde_json::to_string_pretty(results)? + "\n";
     write_atomically(&out.join("results.json"), |w| w.write_all(json.as_bytes()))?;
+    if !(formats.contains(&Format::Html) || formats.contains(&Format::Pdf)) {
+        return Ok(());
+    }
+    let data = report::build(&report::Inputs {
+        results,
+        inventory: inv,
+        codes,
+        overrides,
+        signoff,
+    })?;
+    if formats.contains(&Format::Html) {
+        let html = report::html::render(&data)?;
+        write_atomically(&out.join("report.html"), |w| w.write_all(html.as_bytes()))?;
+    }
+    if formats.contains(&Format::Pdf) {
+        let src = out.join("report-src");
+        let typ = pdf::write_sources(&data, &src).map_err(|e| Error::Usage(e.to_string()))?;
+        let epoch = results
+            .manifest
+            .as_ref()
+            .and_then(|m| humantime::parse_rfc3339(&m.date).ok())
+            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+            .map_or(0, |d| d.as_secs());
+        let tmp = out.join("report.pdf.tmp");
+        pdf::compile(&typ, &src, &tmp, epoch).context("PDF report")?;
+        std::fs::rename(&tmp, out.join("report.pdf")).map_err(|source| Error::Io {
+            action: "rename into",
+            path: out.join("report.pdf"),
+            source,
+        })?;
+    }
     Ok(())
 }
 
@@ -144,4 +188,44 @@ pub(crate) fn write_atomically(
         source,
     })?;
     Ok(())
+}
+
+/// Parses a sign-off flag value `NAME` or `NAME,YYYY-MM-DD`.
+pub(crate) fn parse_signoff(flag: &str, value: &str) -> anyhow::Result<SignoffEntry> {
+    let (name, date) = match value.rsplit_once(',') {
+        Some((n, d)) if spancheck::model::inventory::is_iso_date(d.trim()) => {
+            (n.trim(), Some(d.trim().to_string()))
+        }
+        _ => (value.trim(), None),
+    };
+    if name.is_empty() {
+        return Err(Error::Usage(format!(
+            "{flag} {value:?}: expected NAME or NAME,YYYY-MM-DD"
+        ))
+        .into());
+    }
+    Ok(SignoffEntry {
+        name: Some(name.to_string()),
+        date,
+    })
+}
+
+/// The inventory's `[signoff]` with the command-line flags taking precedence.
+pub(crate) fn signoff(
+    inv: &Inventory,
+    prepared: Option<&str>,
+    checked: Option<&str>,
+    approved: Option<&str>,
+) -> anyhow::Result<Signoff> {
+    let mut s = inv.signoff.clone();
+    for (flag, v, slot) in [
+        ("--prepared-by", prepared, &mut s.prepared),
+        ("--checked-by", checked, &mut s.checked),
+        ("--approved-by", approved, &mut s.approved),
+    ] {
+        if let Some(v) = v {
+            *slot = parse_signoff(flag, v)?;
+        }
+    }
+    Ok(s)
 }

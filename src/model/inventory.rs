@@ -11,8 +11,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::{
-    Analysis, Bridge, CoachParams, Inventory, SiteConditions, Sweep, TrackClass,
-    TrackFoundationBasis, Train, TrainCoach, Vehicle,
+    Analysis, Bridge, CoachParams, Inventory, Signoff, SignoffEntry, SiteConditions, Sweep,
+    TrackClass, TrackFoundationBasis, Train, TrainCoach, Vehicle,
 };
 use crate::error::{line_col, Error, InputError, Result};
 
@@ -33,6 +33,19 @@ struct RawInventory {
     tracks: Vec<Spanned<RawTrack>>,
     #[serde(default)]
     sweep: Option<Spanned<RawSweep>>,
+    #[serde(default)]
+    signoff: Option<RawSignoff>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSignoff {
+    prepared_by: Option<String>,
+    prepared_date: Option<Spanned<String>>,
+    checked_by: Option<String>,
+    checked_date: Option<Spanned<String>>,
+    approved_by: Option<String>,
+    approved_date: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -322,6 +335,7 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
         name: None,
         description: None,
     });
+    let signoff = validate_signoff(&cx, raw.signoff)?;
     Ok((
         Inventory {
             path: path.to_path_buf(),
@@ -333,9 +347,59 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
             trains,
             tracks,
             sweep,
+            signoff,
         },
         invalid,
     ))
+}
+
+fn validate_signoff(cx: &Ctx<'_>, raw: Option<RawSignoff>) -> Result<Signoff> {
+    let Some(r) = raw else {
+        return Ok(Signoff::default());
+    };
+    let date = |d: Option<Spanned<String>>, key: &str| -> Result<Option<String>> {
+        match d {
+            None => Ok(None),
+            Some(d) if is_iso_date(d.get_ref()) => Ok(Some(d.into_inner())),
+            Some(d) => Err(cx.err_at(
+                Some(d.span().start),
+                format!("signoff.{key}"),
+                format!("expected a date YYYY-MM-DD, got {:?}", d.get_ref()),
+            )),
+        }
+    };
+    Ok(Signoff {
+        prepared: SignoffEntry {
+            name: r.prepared_by,
+            date: date(r.prepared_date, "prepared_date")?,
+        },
+        checked: SignoffEntry {
+            name: r.checked_by,
+            date: date(r.checked_date, "checked_date")?,
+        },
+        approved: SignoffEntry {
+            name: r.approved_by,
+            date: date(r.approved_date, "approved_date")?,
+        },
+    })
+}
+
+/// True for a calendar date written `YYYY-MM-DD` (month 1–12, day 1–31).
+#[must_use]
+pub fn is_iso_date(s: &str) -> bool {
+    let b = s.as_bytes();
+    if b.len() != 10 || b[4] != b'-' || b[7] != b'-' {
+        return false;
+    }
+    let num = |r: std::ops::Range<usize>| {
+        s.get(r)
+            .filter(|t| t.bytes().all(|c| c.is_ascii_digit()))
+            .and_then(|t| t.parse::<u32>().ok())
+    };
+    matches!(
+        (num(0..4), num(5..7), num(8..10)),
+        (Some(_), Some(m), Some(d)) if (1..=12).contains(&m) && (1..=31).contains(&d)
+    )
 }
 
 fn strings(v: &Spanned<Vec<Spanned<String>>>) -> Vec<(String, usize)> {

@@ -35,6 +35,28 @@ pub struct Inventory {
     pub tracks: Vec<TrackClass>,
     /// `[sweep]` settings of `assess` (defaults where absent).
     pub sweep: Sweep,
+    /// `[signoff]`: who prepares, checks and approves the report (blank where absent).
+    pub signoff: Signoff,
+}
+
+/// One line of a report's sign-off block.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SignoffEntry {
+    /// Name (and role or registration) of the signatory; `None`: left blank for hand signing.
+    pub name: Option<String>,
+    /// Date, `YYYY-MM-DD`; `None`: left blank.
+    pub date: Option<String>,
+}
+
+/// The sign-off block of a report (`[signoff]` in the inventory, or `assess --prepared-by` …).
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Signoff {
+    /// Prepared by.
+    pub prepared: SignoffEntry,
+    /// Checked by.
+    pub checked: SignoffEntry,
+    /// Approved by.
+    pub approved: SignoffEntry,
 }
 
 /// The speed sweep of an assessment (`[sweep]`).
