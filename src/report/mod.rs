@@ -961,10 +961,19 @@ fn figures(inp: &Inputs<'_>, b: &BridgeResult, anchor: &str) -> Result<Vec<Figur
         envelope(b, "gb10070_vlz_db", "GB 10070 VLz (max over tracks)"),
     ];
     lev.extend(limit_curves(codes, b, &[Quantity::Gb10070Vlz]));
-    lev.extend(zone_limits(codes, b));
+    let refs = zone_limits(codes, b);
+    let ref_text = if refs.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " Grey dotted, for reference only (zones not declared for this bridge, not checked): {}.",
+            refs.iter().map(|c| c.label.as_str()).collect::<Vec<_>>().join(", ")
+        )
+    };
+    lev.extend(refs);
     push(
         "levels",
-        "Deck vibration level versus speed: ISO 2631-1 Wk-weighted level and GB 10070 VLz (dB re 1e-6 m/s²) against the GB 10070 zone limits (seed Fig. 11a). Limits of zones not declared for this bridge are drawn for reference and are not checked.".into(),
+        format!("Deck vibration level versus speed: ISO 2631-1 Wk-weighted level and GB 10070 VLz (dB re 1e-6 m/s²) against the applied GB 10070 zone limit (seed Fig. 11a).{ref_text}"),
         &Chart {
             title: format!("{} — vibration level", b.id),
             x_label: speed.clone(),
@@ -1045,9 +1054,9 @@ fn zone_limits(codes: &Codes, b: &BridgeResult) -> Vec<Curve> {
         .filter_map(|r| {
             let l = r.limit_at(&BTreeMap::new()).ok()?.bounds()[0];
             Some(Curve {
-                label: format!("{} (reference)", r.id),
+                label: format!("{} {} dB", r.id, sig(l)),
                 points: vec![(lo.speed_m_per_s, l), (hi.speed_m_per_s, l)],
-                style: Style::Limit,
+                style: Style::Reference,
             })
         })
         .collect()

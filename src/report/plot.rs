@@ -33,6 +33,9 @@ pub enum Style {
     Line,
     /// A limit: dashed, in the limit colour family.
     Limit,
+    /// A reference line that is not checked (e.g. a zone not declared): thin, grey, dotted;
+    /// only the first of them gets a legend entry.
+    Reference,
 }
 
 /// One curve.
@@ -74,8 +77,10 @@ pub struct Chart {
     pub y_from_zero: bool,
 }
 
-/// Size of every chart, px.
-const SIZE: (u32, u32) = (760, 380);
+/// Size of every chart, px: plot on the left, legend column on the right.
+const SIZE: (u32, u32) = (900, 380);
+/// Width of the legend column, px.
+const LEGEND_W: u32 = 250;
 
 impl Chart {
     /// Renders the chart as a standalone SVG document. A chart without finite points renders
@@ -88,7 +93,9 @@ impl Chart {
             // Drawing into a string cannot fail except on a plotters bug; an unreadable chart
             // is then visible in the report rather than a crash of the assessment.
             let _ = root.fill(&WHITE);
-            let _ = self.draw(&root);
+            let (plot, legend) = root.split_horizontally(SIZE.0 - LEGEND_W);
+            let _ = self.draw(&plot);
+            let _ = self.legend(&legend);
             let _ = root.present();
         }
         buf
@@ -126,6 +133,74 @@ impl Chart {
             y0 - pad
         };
         Some(((x0, x1), (y0p, y1 + pad)))
+    }
+
+    /// The legend column: one entry per drawn curve (one for all reference lines).
+    fn legend(
+        &self,
+        area: &DrawingArea<SVGBackend<'_>, Shift>,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let mut y = 40;
+        let mut seen_reference = false;
+        for (c, colour) in self.curves.iter().zip(self.colours()) {
+            if c.points.iter().all(|(x, v)| !x.is_finite() || !v.is_finite()) {
+                continue;
+            }
+            if c.style == Style::Reference {
+                if seen_reference {
+                    continue;
+                }
+                seen_reference = true;
+            }
+            let label = if c.style == Style::Reference {
+                "not applicable (reference)".to_string()
+            } else {
+                c.label.clone()
+            };
+            let stroke = colour.stroke_width(if c.style == Style::Reference { 1 } else { 2 });
+            if c.style == Style::Line || c.style == Style::LineDots {
+                area.draw(&PathElement::new(vec![(6, y), (30, y)], stroke))?;
+            } else {
+                for k in 0..3 {
+                    area.draw(&PathElement::new(
+                        vec![(6 + 9 * k, y), (12 + 9 * k, y)],
+                        stroke,
+                    ))?;
+                }
+            }
+            // Long labels wrap onto a second line rather than run off the figure.
+            let font = ("sans-serif", 12).into_font();
+            let (first, rest) = split_label(&label, 30);
+            area.draw(&Text::new(first, (36, y - 6), font.clone()))?;
+            if let Some(rest) = rest {
+                y += 14;
+                area.draw(&Text::new(rest, (36, y - 6), font))?;
+            }
+            y += 20;
+            if y > i32::try_from(SIZE.1).unwrap_or(i32::MAX) - 10 {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// The colour of every curve, in order.
+    fn colours(&self) -> Vec<RGBColor> {
+        let (mut d, mut l) = (0, 0);
+        self.curves
+            .iter()
+            .map(|c| match c.style {
+                Style::Line | Style::LineDots => {
+                    d += 1;
+                    PALETTE[(d - 1) % PALETTE.len()]
+                }
+                Style::Limit => {
+                    l += 1;
+                    limit_colour(l - 1)
+                }
+                Style::Reference => MARKER,
+            })
+            .collect()
     }
 
     fn draw(
@@ -170,7 +245,7 @@ impl Chart {
             .configure_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .light_line_style(RGBColor(235, 235, 235))
+            .light_line_style(RGBColor(246, 246, 246))
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 14))
             .x_labels(10)
@@ -195,9 +270,8 @@ impl Chart {
                 ("sans-serif", 11).into_font().color(&MARKER),
             )))?;
         }
-        let mut data_i = 0;
         let mut limit_i = 0;
-        for c in &self.curves {
+        for (c, colour) in self.curves.iter().zip(self.colours()) {
             let pts: Vec<(f64, f64)> = c
                 .points
                 .iter()
@@ -209,46 +283,28 @@ impl Chart {
             }
             match c.style {
                 Style::Limit => {
-                    // Several limits on one chart: vary the dash so they stay distinguishable.
-                    let colour = limit_colour(limit_i);
+                    // Several limits on one chart: vary the dash too, not only the colour.
                     let (size, gap) = [(8, 4), (3, 3), (12, 4), (6, 2)][limit_i % 4];
                     limit_i += 1;
-                    chart
-                        .draw_series(DashedLineSeries::new(
-                            pts,
-                            size,
-                            gap,
-                            colour.stroke_width(2),
-                        ))?
-                        .label(c.label.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-                        });
+                    chart.draw_series(DashedLineSeries::new(
+                        pts,
+                        size,
+                        gap,
+                        colour.stroke_width(2),
+                    ))?;
+                }
+                Style::Reference => {
+                    chart.draw_series(DashedLineSeries::new(pts, 2, 3, colour.stroke_width(1)))?;
                 }
                 Style::Line | Style::LineDots => {
-                    let colour = PALETTE[data_i % PALETTE.len()];
-                    data_i += 1;
-                    chart
-                        .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?
-                        .label(c.label.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-                        });
+                    chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?;
                     if c.style == Style::LineDots {
-                        chart
-                            .draw_series(pts.iter().map(|&p| Circle::new(p, 2, colour.filled())))?;
+                        chart.draw_series(
+                            pts.iter().map(|&p| Circle::new(p, 3, colour.filled())),
+                        )?;
                     }
                 }
             }
-        }
-        if self.curves.len() > 1 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 12))
-                .draw()?;
         }
         Ok(())
     }
@@ -259,8 +315,28 @@ fn limit_colour(i: usize) -> RGBColor {
         LIMIT,
         RGBColor(120, 60, 0),
         RGBColor(90, 0, 110),
-        RGBColor(200, 80, 80),
-    ][i % 4]
+        RGBColor(225, 110, 90),
+        RGBColor(0, 90, 90),
+        RGBColor(150, 150, 0),
+        RGBColor(60, 60, 160),
+        RGBColor(200, 0, 120),
+    ][i % 8]
+}
+
+/// Splits a legend label at a word boundary near `width` characters.
+fn split_label(s: &str, width: usize) -> (String, Option<String>) {
+    if s.chars().count() <= width {
+        return (s.to_string(), None);
+    }
+    let cut = s
+        .char_indices()
+        .take_while(|(i, _)| *i <= width)
+        .filter(|(_, c)| *c == ' ' || *c == '-' || *c == ',')
+        .map(|(i, _)| i)
+        .last()
+        .unwrap_or_else(|| s.char_indices().nth(width).map_or(s.len(), |(i, _)| i));
+    let (a, b) = s.split_at(cut);
+    (a.trim_end().to_string(), Some(b.trim_start().to_string()))
 }
 
 /// Tick labels: at most 4 significant digits, no trailing zeros, scientific for tiny values.

@@ -42,9 +42,15 @@ pub const SOURCE_DATE_EPOCH: &str = "1765584000";
 /// Runs the real `spancheck` binary in the repository root with [`SOURCE_DATE_EPOCH`]:
 /// (exit code, stdout, stderr).
 pub fn spancheck(args: &[&str]) -> (i32, String, String) {
+    spancheck_env(args, &[])
+}
+
+/// [`spancheck`] with extra environment variables.
+pub fn spancheck_env(args: &[&str], envs: &[(&str, &str)]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_spancheck"))
         .args(args)
         .env("SOURCE_DATE_EPOCH", SOURCE_DATE_EPOCH)
+        .envs(envs.iter().copied())
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("binary runs");
