@@ -143,7 +143,10 @@ impl Chart {
         let mut y = 40;
         let mut seen_reference = false;
         for (c, colour) in self.curves.iter().zip(self.colours()) {
-            if c.points.iter().all(|(x, v)| !x.is_finite() || !v.is_finite()) {
+            if c.points
+                .iter()
+                .all(|(x, v)| !x.is_finite() || !v.is_finite())
+            {
                 continue;
             }
             if c.style == Style::Reference {
@@ -297,11 +300,13 @@ impl Chart {
                     chart.draw_series(DashedLineSeries::new(pts, 2, 3, colour.stroke_width(1)))?;
                 }
                 Style::Line | Style::LineDots => {
-                    chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?;
+                    chart.draw_series(LineSeries::new(
+                        pts.iter().copied(),
+                        colour.stroke_width(2),
+                    ))?;
                     if c.style == Style::LineDots {
-                        chart.draw_series(
-                            pts.iter().map(|&p| Circle::new(p, 3, colour.filled())),
-                        )?;
+                        chart
+                            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
                     }
                 }
             }

@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 use crate::common::{repo, spancheck, spancheck_env};
 
 const FIXTURE: &str = "tests/fixtures/inventories/report.toml";
-const NASTY: &str = r#"Girder <script>alert("x")</script> & 'q' #set text(red) *b* $x^2$ [l](u) @r"#;
+const NASTY: &str =
+    r#"Girder <script>alert("x")</script> & 'q' #set text(red) *b* $x^2$ [l](u) @r"#;
 
 fn tmp(name: &str) -> PathBuf {
     tempfile::Builder::new()
@@ -102,11 +103,24 @@ fn tool(name: &str, arg: &str) {
 fn report_data_and_html_match_the_golden_files() {
     let out = tmp("report-golden");
     let (code, stdout, stderr) = assess(&out, "json,html", &[]);
-    assert_eq!(code, 1, "S-19.4 fails at its proposed speed\n{stdout}{stderr}");
+    assert_eq!(
+        code, 1,
+        "S-19.4 fails at its proposed speed\n{stdout}{stderr}"
+    );
     let html = read(&out.join("report.html"));
     // Self-contained: no external resource of any kind.
-    for needle in ["<link", "<script", "src=\"http", "href=\"http", "@import", "url("] {
-        assert!(!html.contains(needle), "HTML references an external resource: {needle}");
+    for needle in [
+        "<link",
+        "<script",
+        "src=\"http",
+        "href=\"http",
+        "@import",
+        "url(",
+    ] {
+        assert!(
+            !html.contains(needle),
+            "HTML references an external resource: {needle}"
+        );
     }
     // Two bridges × 9 figures (modes, displacement, acceleration, history, spectrum, impact,
     // levels, FTA, Sperling).
@@ -149,7 +163,11 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
         "report-src/report-data.json",
         "report-src/report.typ",
     ] {
-        assert_eq!(read(&a.join(f)), read(&b.join(f)), "{f} differs between runs");
+        assert_eq!(
+            read(&a.join(f)),
+            read(&b.join(f)),
+            "{f} differs between runs"
+        );
     }
     assert_eq!(
         std::fs::read(a.join("report.pdf")).unwrap(),
@@ -159,10 +177,14 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
 
     let html = read(&a.join("report.html"));
     assert!(!html.contains("<script>"), "raw script tag in HTML");
-    assert!(html.contains("Girder &#60;script&#62;alert(&#34;x&#34;)&#60;/script&#62; &#38; &#39;q&#39;"));
+    assert!(html
+        .contains("Girder &#60;script&#62;alert(&#34;x&#34;)&#60;/script&#62; &#38; &#39;q&#39;"));
 
     let pdf = a.join("report.pdf");
-    let info = std::process::Command::new("pdfinfo").arg(&pdf).output().unwrap();
+    let info = std::process::Command::new("pdfinfo")
+        .arg(&pdf)
+        .output()
+        .unwrap();
     let info = String::from_utf8_lossy(&info.stdout);
     let pages: u32 = info
         .lines()
@@ -171,7 +193,10 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
         .unwrap_or_else(|| panic!("no page count in pdfinfo output:\n{info}"));
     // Summary + 2 bridges of ~9 pages (tables and 9 figures) + sign-off/manifest.
     assert!((8..=40).contains(&pages), "{pages} pages");
-    assert!(info.contains("CreationDate:") && info.contains("2025"), "{info}");
+    assert!(
+        info.contains("CreationDate:") && info.contains("2025"),
+        "{info}"
+    );
     let text = std::process::Command::new("pdftotext")
         .args(["-layout"])
         .arg(&pdf)
@@ -180,12 +205,22 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
         .unwrap();
     let text = String::from_utf8_lossy(&text.stdout);
     let flat: String = text.split_whitespace().collect::<Vec<_>>().join(" ");
-    for needle in ["S-19.4", "S-31.9", "FAIL", "PASS", "Sign-off", "A. Engineer (test)"] {
+    for needle in [
+        "S-19.4",
+        "S-31.9",
+        "FAIL",
+        "PASS",
+        "Sign-off",
+        "A. Engineer (test)",
+    ] {
         assert!(flat.contains(needle), "PDF text lacks {needle:?}");
     }
     // The hostile name is printed literally (Typst did not interpret it).
     let literal = NASTY.split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(flat.contains(&literal), "PDF text lacks the literal name {literal:?}");
+    assert!(
+        flat.contains(&literal),
+        "PDF text lacks the literal name {literal:?}"
+    );
 }
 
 #[test]
@@ -193,7 +228,13 @@ fn missing_typst_fails_pdf_early_with_install_hint_and_html_still_works() {
     let out = tmp("report-notypst");
     let (code, _, err) = spancheck_env(
         &[
-            "assess", FIXTURE, "--out", out.to_str().unwrap(), "--quiet", "--format", "html,pdf",
+            "assess",
+            FIXTURE,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--format",
+            "html,pdf",
         ],
         &[("SPANCHECK_TYPST", "/nonexistent/typst")],
     );
@@ -201,7 +242,15 @@ fn missing_typst_fails_pdf_early_with_install_hint_and_html_still_works() {
     assert!(err.contains("cargo install --locked typst-cli"), "{err}");
     assert!(!out.join("results.json").exists(), "failed before any run");
     let (code, _, err) = spancheck_env(
-        &["assess", FIXTURE, "--out", out.to_str().unwrap(), "--quiet", "--format", "html"],
+        &[
+            "assess",
+            FIXTURE,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--format",
+            "html",
+        ],
         &[("SPANCHECK_TYPST", "/nonexistent/typst")],
     );
     assert_eq!(code, 1, "{err}");
@@ -215,22 +264,39 @@ fn signoff_from_flags_overrides_the_inventory_and_bad_dates_are_located() {
     let (code, _, err) = assess(
         &out,
         "json,html",
-        &["--checked-by", "C. Person,2026-12-05", "--approved-by", "D. Chief"],
+        &[
+            "--checked-by",
+            "C. Person,2026-12-05",
+            "--approved-by",
+            "D. Chief",
+        ],
     );
     assert_eq!(code, 1, "{err}");
     let html = read(&out.join("report.html"));
-    for s in ["A. Engineer (test)", "2026-12-01", "C. Person", "2026-12-05", "D. Chief"] {
+    for s in [
+        "A. Engineer (test)",
+        "2026-12-01",
+        "C. Person",
+        "2026-12-05",
+        "D. Chief",
+    ] {
         assert!(html.contains(s), "sign-off lacks {s}");
     }
     let bad = tmp("report-baddate").join("inv.toml");
     std::fs::write(
         &bad,
-        read(&repo(FIXTURE)).replace("prepared_date = \"2026-12-01\"", "prepared_date = \"1 Dec 2026\""),
+        read(&repo(FIXTURE)).replace(
+            "prepared_date = \"2026-12-01\"",
+            "prepared_date = \"1 Dec 2026\"",
+        ),
     )
     .unwrap();
     let (code, _, err) = spancheck(&["assess", bad.to_str().unwrap(), "--quiet"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("signoff.prepared_date") && err.contains("YYYY-MM-DD"), "{err}");
+    assert!(
+        err.contains("signoff.prepared_date") && err.contains("YYYY-MM-DD"),
+        "{err}"
+    );
     assert!(err.contains("inv.toml:"), "names the file and line: {err}");
 }
 
@@ -241,7 +307,13 @@ fn verify_passes_on_fresh_results_and_fails_after_one_byte_of_the_inventory_chan
     std::fs::copy(repo(FIXTURE), &inv).unwrap();
     let out = dir.join("out");
     let (code, _, err) = spancheck(&[
-        "assess", inv.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--format", "json",
+        "assess",
+        inv.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--format",
+        "json",
     ]);
     assert_eq!(code, 1, "{err}");
     let results = out.join("results.json");
@@ -261,7 +333,10 @@ fn verify_passes_on_fresh_results_and_fails_after_one_byte_of_the_inventory_chan
     let tampered_path = out.join("tampered.json");
     std::fs::write(&tampered_path, tampered).unwrap();
     let (code, stdout, _) = spancheck(&[
-        "verify", tampered_path.to_str().unwrap(), "--all", "--quiet",
+        "verify",
+        tampered_path.to_str().unwrap(),
+        "--all",
+        "--quiet",
     ]);
     assert_eq!(code, 1, "{stdout}");
     assert!(stdout.contains("DIFFERS"), "{stdout}");
@@ -273,5 +348,8 @@ fn verify_passes_on_fresh_results_and_fails_after_one_byte_of_the_inventory_chan
     std::fs::write(&inv, bytes).unwrap();
     let (code, stdout, _) = spancheck(&["verify", results.to_str().unwrap(), "--quiet"]);
     assert_eq!(code, 1, "{stdout}");
-    assert!(stdout.contains("CHANGED input") && stdout.contains("inv.toml"), "{stdout}");
+    assert!(
+        stdout.contains("CHANGED input") && stdout.contains("inv.toml"),
+        "{stdout}"
+    );
 }
