@@ -37,5 +37,6 @@ pub mod numeric;
 pub mod signal;
 pub mod simulate;
 pub mod solver;
+pub mod verification;
 
 pub use error::{Error, InputError, Result};

@@ -1,6 +1,8 @@
 //! Command-line interface: clap definitions, turning arguments into library calls, and all
 //! terminal output (results on stdout, diagnostics on stderr).
 
+mod selftest;
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -47,6 +49,9 @@ enum Command {
     /// Rule tables: validate them and run their golden examples, or list their rules.
     #[command(subcommand)]
     Codes(CodesCommand),
+    /// Run the verification catalogue (docs/verification.md) and print its table.
+    /// Exit 0 when every check passes, 1 when one fails, 3 on internal error.
+    Selftest(selftest::SelftestArgs),
 }
 
 #[derive(Debug, Args)]
@@ -212,6 +217,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Modes(a) => cmd_modes(&a),
         Command::Simulate(a) => cmd_simulate(&a),
         Command::Assess(a) => cmd_assess(&a),
+        Command::Selftest(a) => selftest::run(&a),
         Command::Codes(c) => {
             let out = match &c {
                 CodesCommand::Check { dir } => spancheck::codes::run_check(dir),

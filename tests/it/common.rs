@@ -48,3 +48,46 @@ pub fn spancheck(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// The shipped rule tables.
+pub fn shipped_codes() -> spancheck::codes::Codes {
+    spancheck::codes::load_dir(&repo("codes")).expect("shipped tables load")
+}
+
+/// Runs one case of the verification catalogue (`spancheck::verification`, what `selftest`
+/// runs) on the seed inventory and the shipped tables, prints its rows and asserts that every
+/// check passes. Returns the rows for further assertions.
+pub fn assert_case(id: &str) -> Vec<spancheck::verification::Row> {
+    let inventory = seed_inventory();
+    let codes = shipped_codes();
+    let case = spancheck::verification::case(id).unwrap_or_else(|| panic!("no case {id}"));
+    let rows = case
+        .run(&spancheck::verification::Inputs {
+            inventory: &inventory,
+            codes: &codes,
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(!rows.is_empty(), "case {id} has no checks");
+    let mut failed = Vec::new();
+    for r in &rows {
+        let line = format!(
+            "{}: {} — reference {} {}, computed {} {}, difference {:.2e} (tolerance {:.1e} {:?}){}",
+            r.id,
+            r.title,
+            r.reference,
+            r.unit,
+            r.computed,
+            r.unit,
+            r.difference,
+            r.tolerance.value,
+            r.tolerance.kind,
+            if r.passed { "" } else { " FAILED" }
+        );
+        eprintln!("{line}");
+        if !r.passed {
+            failed.push(line);
+        }
+    }
+    assert!(failed.is_empty(), "{}", failed.join("\n"));
+    rows
+}

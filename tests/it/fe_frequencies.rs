@@ -9,34 +9,13 @@
 
 use spancheck::fe::modes::bridge_modes;
 
-use crate::common::{rel, seed_inventory};
+use crate::common::{assert_case, rel, seed_inventory};
 
-fn closed_form(n: usize, l: f64, ei: f64, m: f64) -> f64 {
-    let n = n as f64;
-    n * n * std::f64::consts::PI / (2.0 * l * l) * (ei / m).sqrt()
-}
-
+/// The catalogue case `FREQ` (f1..f3 of the three seed spans against the closed form, 0.1 %).
 #[test]
 fn seed_spans_match_closed_form_within_0_1_percent() {
-    let inv = seed_inventory();
-    assert_eq!(inv.bridges.len(), 3);
-    for b in &inv.bridges {
-        let m = bridge_modes(b, 3).unwrap();
-        for (j, f) in m.frequencies_hz.iter().enumerate() {
-            let exact = closed_form(
-                j + 1,
-                b.span_m,
-                b.flexural_rigidity_n_m2(),
-                b.mass_per_length_kg_per_m,
-            );
-            assert!(
-                rel(*f, exact) < 1e-3,
-                "{} f{}: FE {f} vs exact {exact}",
-                b.id,
-                j + 1
-            );
-        }
-    }
+    let rows = assert_case("FREQ");
+    assert_eq!(rows.len(), 9);
 }
 
 #[test]

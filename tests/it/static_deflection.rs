@@ -10,31 +10,18 @@
 
 use spancheck::fe::Structure;
 use spancheck::model::Axle;
-use spancheck::solver::static_ref::{max_static_midspan, InfluenceLine};
+use spancheck::solver::static_ref::max_static_midspan;
 
-use crate::common::{beam_25_28, rel};
+use crate::common::{assert_case, beam_25_28, rel};
 
+/// The catalogue case `STATIC`: 100 kN at midspan with 0.5, 0.37 and 1 m elements (1e-9 with
+/// midspan at a node, 1e-4 inside an element), and the LHB train's maximum against the exact
+/// piecewise-cubic influence line.
 #[test]
 fn central_point_load_matches_pl3_over_48ei() {
-    for h in [0.5, 0.37, 1.0] {
-        let b = beam_25_28(h, 0.02);
-        let s = Structure::bridge_only(&b).unwrap();
-        let il = InfluenceLine::midspan(&s).unwrap();
-        let p = 100e3;
-        let fe = p * il.at(&s, 0.5 * b.span_m);
-        let exact = p * b.span_m.powi(3) / (48.0 * b.flexural_rigidity_n_m2());
-        // benchmarks.md §1.2: 0.437246 mm for this beam and load.
-        assert!((exact * 1e3 - 0.437246).abs() < 1e-6);
-        assert!(rel(fe, exact) < 1e-3, "h = {h}: FE {fe} vs {exact}");
-        // With an even element count midspan is a node, where Hermite elements are exact; with
-        // an odd count the load sits inside an element and the interpolant is off by ~1e-6 (h = 0.5 m) to ~2e-5 (h = 1 m).
-        let nodal = (b.span_m / h).round() as usize % 2 == 0;
-        let tol = if nodal { 1e-9 } else { 1e-4 };
-        assert!(
-            rel(fe, exact) < tol,
-            "h = {h}: {fe} vs {exact} (tolerance {tol})"
-        );
-    }
+    let rows = assert_case("STATIC");
+    // benchmarks.md §1.2: 0.437246 mm for this beam and load.
+    assert!((rows[0].reference - 0.437246).abs() < 1e-6);
 }
 
 /// Closed-form midspan deflection of a simply supported beam under a point load at `a`.

@@ -19,31 +19,22 @@
 //! within 1 % of w(0) (the shape crosses zero at βx = 3π/4 ≈ 1.5 m, so a pointwise relative
 //! tolerance is meaningless there).
 //!
+//! The core rows (contact force, w(0) at both meshes, the worst shape point at 0.5 m) are the
+//! catalogue case `WINKLER` of `spancheck::verification` (`spancheck selftest`).
+//!
 //! Mesh: measured at the production 0.5 m elements (βh = 0.78; cubic Hermite elements are
 //! not exact on a foundation, their error is O((βh)⁴)) and at 0.125 m (βh = 0.19). The error
 //! at each mesh is printed; both are asserted at 1 %.
 
-use spancheck::analytical::WinklerBeam;
 use spancheck::fe::beam::Shape;
 use spancheck::fe::Structure;
-use spancheck::model::GRAVITY_M_PER_S2;
-use spancheck::solver::coupled::CoupledSystem;
-use spancheck::solver::vehicle::Consist;
+use spancheck::verification::{winkler_static, WinklerStatic};
 
-use crate::common::seed_inventory;
+use crate::common::{assert_case, seed_inventory};
 
-const X_LOAD: f64 = -30.0;
-const APPROACH: f64 = 60.0;
-
-fn structure(h: f64) -> (Structure, WinklerBeam) {
+fn solve(h: f64) -> WinklerStatic {
     let inv = seed_inventory();
-    let mut b = inv.bridge("IR-25.28").unwrap().clone();
-    b.element_length_m = h;
-    let t = inv.track("R2").unwrap();
-    let s = Structure::with_track(&b, t, APPROACH).unwrap();
-    let (k, _) = t.beam_foundation();
-    let w = WinklerBeam::new(t.beam_flexural_rigidity_n_m2(), k).unwrap();
-    (s, w)
+    winkler_static(inv.bridge("IR-25.28").unwrap(), inv.track("R2").unwrap(), h).unwrap()
 }
 
 /// Rail deflection from a direct static solve of a point load `p` at `x`.
@@ -61,44 +52,28 @@ fn direct_static(s: &Structure, p: f64, x: f64) -> Vec<f64> {
     f
 }
 
+/// Goals 1 and 2 beyond the catalogue rows: the direct static solve, the shape at every
+/// point at both meshes, and a deck that does not feel the load.
 fn check(h: f64) -> (f64, f64) {
-    let (s, wb) = structure(h);
-    let rail = s.rail.as_ref().unwrap();
-    // Sprung mass of 10 t on a 1e6 N/m spring (massless contact).
-    let m = 10_000.0;
-    let mut consist = Consist::empty();
-    consist.push_sprung_mass(0.0, m, 1e6, 0.0);
-    let st = CoupledSystem::static_state(&s, &consist, X_LOAD).unwrap();
-    let p = st.contact_force_n[0];
-    assert!(
-        (p - m * GRAVITY_M_PER_S2).abs() < 1e-9 * p,
-        "contact force {p} vs weight {}",
-        m * GRAVITY_M_PER_S2
-    );
-    let w0 = wb.deflection_m(p, 0.0);
-    let beta = wb.characteristic_wavenumber_per_m();
-    assert!((w0 - p * beta / (2.0 * wb.foundation_modulus_n_per_m2)).abs() < 1e-15);
-    let fe0 = rail.value_at(X_LOAD, &st.structure_u);
+    let w = solve(h);
+    let p = w.state.contact_force_n[0];
+    let w0 = w.winkler_deflection_m(0.0);
+    let beta = w.winkler.characteristic_wavenumber_per_m();
+    assert!((w0 - p * beta / (2.0 * w.winkler.foundation_modulus_n_per_m2)).abs() < 1e-15);
+    let fe0 = w.rail_deflection_m(0.0);
     let err0 = (fe0 - w0).abs() / w0;
-    assert!(
-        err0 < 1e-2,
-        "h = {h} m: rail deflection under the load {fe0:.6e} m vs Pβ/2k = {w0:.6e} m ({:.3} %)",
-        err0 * 100.0
-    );
+    assert!(err0 < 1e-2, "h = {h} m: {fe0:.6e} m vs Pβ/2k = {w0:.6e} m");
     // The direct static solve is the same linear problem.
-    let u = direct_static(&s, p, X_LOAD);
-    let d0 = rail.value_at(X_LOAD, &u);
+    let u = direct_static(&w.structure, p, w.load_x_m);
+    let d0 = w.structure.rail.as_ref().unwrap().value_at(w.load_x_m, &u);
     assert!(
         (d0 - fe0).abs() < 1e-9 * w0,
         "direct {d0} vs static_state {fe0}"
     );
-    // Shape either side.
     let mut worst = 0.0_f64;
     for dx in [0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0] {
-        for sgn in [-1.0, 1.0] {
-            let x = sgn * dx;
-            let fe = rail.value_at(X_LOAD + x, &st.structure_u);
-            let an = wb.deflection_m(p, x);
+        for x in [-dx, dx] {
+            let (fe, an) = (w.rail_deflection_m(x), w.winkler_deflection_m(x));
             let e = (fe - an).abs() / w0;
             worst = worst.max(e);
             assert!(
@@ -109,12 +84,14 @@ fn check(h: f64) -> (f64, f64) {
         }
     }
     // The deck does not feel a load 30 m away (47/β).
-    assert!(s.deck_midspan(&st.structure_u).abs() < 1e-12 * w0);
+    assert!(w.structure.deck_midspan(&w.state.structure_u).abs() < 1e-12 * w0);
     (err0, worst)
 }
 
+/// The catalogue case `WINKLER`, then the fuller checks at both meshes.
 #[test]
 fn rail_deflection_under_wheel_is_p_beta_over_2k() {
+    assert_case("WINKLER");
     for h in [0.5, 0.125] {
         let (e0, shape) = check(h);
         eprintln!("Winkler h = {h} m: w(0) error {e0:.2e}, shape error {shape:.2e} of w0");

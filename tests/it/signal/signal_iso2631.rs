@@ -20,28 +20,12 @@ use spancheck::signal::iso2631::{evaluate, weighted_acceleration, FilterMethod, 
 use spancheck::signal::stats::rms;
 use spancheck::signal::SignalError;
 
+/// The catalogue case `WK` (Table 3 at the exact band centres, 0.5 %, and a weighted
+/// sinusoid), plus the documented pitfall.
 #[test]
 fn wk_matches_iso_table_3_at_band_centres() {
-    let table = [
-        (0, 0.4825),
-        (3, 0.531),
-        (6, 0.965),
-        (8, 1.054),
-        (9, 1.037),
-        (10, 0.988),
-        (12, 0.774),
-        (19, 0.134),
-        (20, 0.0887),
-    ];
-    for (n, w) in table {
-        let f = 10f64.powf(f64::from(n) / 10.0);
-        assert_rel(
-            Weighting::Wk.magnitude(f),
-            w,
-            0.005,
-            &format!("Wk at band {n} ({f:.3} Hz)"),
-        );
-    }
+    let rows = crate::common::assert_case("WK");
+    assert_eq!(rows.len(), spancheck::verification::WK_TABLE_3.len() + 1);
     // Documented pitfall: nominal frequencies are not the band centres.
     assert!((Weighting::Wk.magnitude(80.0) / 0.134 - 1.0).abs() > 0.01);
 }
