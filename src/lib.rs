@@ -39,6 +39,7 @@ pub mod report;
 pub mod signal;
 pub mod simulate;
 pub mod solver;
+pub mod verification;
 pub mod verify;
 
 pub use error::{Error, InputError, Result};

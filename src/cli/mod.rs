@@ -1,6 +1,8 @@
 //! Command-line interface: clap definitions, turning arguments into library calls, and all
 //! terminal output (results on stdout, diagnostics on stderr).
 
+mod selftest;
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,6 +51,9 @@ enum Command {
     /// Rule tables: validate them and run their golden examples, or list their rules.
     #[command(subcommand)]
     Codes(CodesCommand),
+    /// Run the verification catalogue (docs/verification.md) and print its table.
+    /// Exit 0 when every check passes, 1 when one fails, 3 on internal error.
+    Selftest(selftest::SelftestArgs),
     /// Check that a results.json still follows from its inputs: re-hash the inventory and rule
     /// tables its manifest names and re-run a sample of its runs (all with --all). Exit 0 when
     /// everything matches bit for bit, 1 when anything differs, 2 on bad input.
@@ -249,6 +254,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Simulate(a) => cmd_simulate(&a),
         Command::Assess(a) => cmd_assess(&a),
         Command::Verify(a) => cmd_verify(&a),
+        Command::Selftest(a) => selftest::run(&a),
         Command::Codes(c) => {
             let out = match &c {
                 CodesCommand::Check { dir } => spancheck::codes::run_check(dir),

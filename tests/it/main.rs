@@ -12,6 +12,7 @@ mod fe_matrices;
 mod inventory_errors;
 mod moving_force_limits;
 mod report;
+mod selftest;
 mod signal;
 mod static_deflection;
 mod verification_coach_static;
