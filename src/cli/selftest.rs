@@ -10,7 +10,8 @@ use spancheck::model::inventory;
 use spancheck::verification::{self, Inputs};
 use spancheck::Error;
 
-use super::{emit, write_atomically, EXIT_FAIL, EXIT_OK};
+use super::output::write_atomically;
+use super::{emit, EXIT_FAIL, EXIT_OK};
 
 #[derive(Debug, Args)]
 pub(super) struct SelftestArgs {
