@@ -57,7 +57,7 @@ pub const MAX_HARMONIC: u32 = 10;
 pub const SCHEMA_VERSION: u32 = 2;
 
 /// Overrides of the inventory's `[sweep]` (from the command line).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Overrides {
     /// `(from, to, step)` in m/s.
     pub speeds_m_per_s: Option<(f64, f64, f64)>,
@@ -741,6 +741,79 @@ pub fn rerun(
         d_sta,
         &bp.freqs,
     ))
+}
+
+/// The shape of one bridge's share of a sweep as [`assess`] would run it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BridgeOutline {
+    /// Bridge id.
+    pub id: String,
+    /// Span, m.
+    pub span_m: f64,
+    /// First natural frequency of the bare span, Hz (it sets the free-vibration tail).
+    pub f1_hz: f64,
+    /// The speeds that would be assessed (grid ∪ proposed ∪ refinement), m/s.
+    pub speeds_m_per_s: Vec<f64>,
+    /// Per track class, in sweep order: length of the beam the axles run on (m) and the
+    /// structure's degrees of freedom.
+    pub structures: Vec<(f64, usize)>,
+}
+
+/// The shape of a sweep — what a scheduler needs to estimate its cost before running it
+/// (`crate::shard`), resolved exactly as [`assess`] resolves it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOutline {
+    /// Irregularity seeds per (track, speed); 1 for a smooth rail.
+    pub seeds: usize,
+    /// Axles of the train.
+    pub axles: usize,
+    /// Distance from the first to the last axle, m.
+    pub axle_spread_m: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Per bridge, inventory order.
+    pub bridges: Vec<BridgeOutline>,
+}
+
+/// The shape of the sweep [`assess`] would run for these inputs, without running it (modal
+/// analysis and structure assembly only).
+///
+/// # Errors
+/// As [`assess`] before its first run.
+pub fn outline(inv: &Inventory, codes: &Codes, overrides: &Overrides) -> Result<SweepOutline> {
+    let plan = SweepPlan::new(inv, codes, overrides)?;
+    let offsets = plan.axles.iter().map(|a| a.offset_m);
+    let spread = offsets.clone().fold(0.0, f64::max) - offsets.fold(f64::INFINITY, f64::min);
+    let bridges = inv
+        .bridges
+        .iter()
+        .map(|b| {
+            let bp = plan.bridge_plan(inv, b)?;
+            let structures = plan
+                .tracks
+                .iter()
+                .map(|t| {
+                    let s = plan.structure(inv, b, t)?;
+                    let (x0, x1) = s.running_beam().extent();
+                    Ok((x1 - x0, s.n_dof))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok(BridgeOutline {
+                id: b.id.clone(),
+                span_m: b.span_m,
+                f1_hz: bp.freqs[0],
+                speeds_m_per_s: bp.speeds,
+                structures,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(SweepOutline {
+        seeds: plan.seeds.len(),
+        axles: plan.axles.len(),
+        axle_spread_m: if spread.is_finite() { spread } else { 0.0 },
+        dt_s: plan.newmark.dt_s,
+        bridges,
+    })
 }
 
 fn run_result(

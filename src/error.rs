@@ -50,6 +50,9 @@ pub enum Error {
     /// A rule table is malformed.
     #[error(transparent)]
     Codes(#[from] crate::codes::CodesError),
+    /// A set of shard results cannot be merged, or a shard request is malformed.
+    #[error(transparent)]
+    Shard(#[from] crate::shard::ShardError),
     /// A matrix that must be positive definite was not (a modelling bug or absurd input).
     #[error("{what}: {source}")]
     Factorisation {
@@ -66,7 +69,11 @@ impl Error {
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Error::Input(_) | Error::Usage(_) | Error::Io { .. } | Error::Codes(_)
+            Error::Input(_)
+                | Error::Usage(_)
+                | Error::Io { .. }
+                | Error::Codes(_)
+                | Error::Shard(_)
         )
     }
 }

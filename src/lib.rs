@@ -35,6 +35,7 @@ pub mod manifest;
 pub mod metrics;
 pub mod model;
 pub mod numeric;
+pub mod shard;
 pub mod signal;
 pub mod simulate;
 pub mod solver;

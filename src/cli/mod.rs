@@ -15,6 +15,7 @@ use spancheck::solver::vehicle::VehicleModel;
 use spancheck::{simulate, Error};
 
 mod output;
+mod shard;
 
 /// Exit status: every check passed / the job succeeded.
 pub const EXIT_OK: u8 = 0;
@@ -46,6 +47,10 @@ enum Command {
     /// Exit 0 when every bridge passes at its proposed speed, 1 when any fails, 2 on bad
     /// input, 3 on internal error.
     Assess(AssessArgs),
+    /// Merge the partial results of `assess --shard K/N` into the results.json and reports an
+    /// unsharded run gives, after checking that all N shards are present once, agree on
+    /// inputs and settings, and that the inputs are unchanged. Exit status as assess.
+    Merge(shard::MergeArgs),
     /// Rule tables: validate them and run their golden examples, or list their rules.
     #[command(subcommand)]
     Codes(CodesCommand),
@@ -85,6 +90,12 @@ struct AssessArgs {
     /// valid ones, and exit 2 at the end. Without it an invalid entry stops before any run.
     #[arg(long)]
     keep_going: bool,
+    /// Assess only shard K of N (K from 1), or auto/N: K from SLURM_ARRAY_TASK_ID (submit
+    /// with --array=1-N) or JOB_COMPLETION_INDEX + 1 (Kubernetes Indexed Job). Writes
+    /// DIR/results.shard-K-of-N.json and the shard's CSVs, not results.json or reports:
+    /// `spancheck merge` assembles those. Exit status by the shard's own bridges.
+    #[arg(long, value_name = "K/N|auto/N")]
+    shard: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -215,6 +226,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Modes(a) => cmd_modes(&a),
         Command::Simulate(a) => cmd_simulate(&a),
         Command::Assess(a) => cmd_assess(&a),
+        Command::Merge(a) => shard::cmd_merge(&a),
         Command::Codes(c) => {
             let out = match &c {
                 CodesCommand::Check { dir } => spancheck::codes::run_check(dir),
@@ -369,7 +381,7 @@ fn parse_speeds(s: &str) -> anyhow::Result<(f64, f64, f64)> {
 
 fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     let formats = output::parse_formats(&a.format)?;
-    let (inv, invalid) = if a.keep_going {
+    let (mut inv, invalid) = if a.keep_going {
         inventory::load_keep_going(&a.inventory)?
     } else {
         (inventory::load(&a.inventory)?, Vec::new())
@@ -383,6 +395,11 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         tracks: a.tracks.clone(),
         rule_sets: a.rule_sets.clone(),
     };
+    let sharded = a
+        .shard
+        .as_deref()
+        .map(|s| shard::select(s, &mut inv, &codes, &overrides, a.quiet))
+        .transpose()?;
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -418,15 +435,27 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         &results.settings.rule_sets,
         &overrides,
     )?);
-    output::write_outputs(&inv, &codes, &overrides, &results, &a.out, &formats)?;
+    match &sharded {
+        Some(run) => {
+            let threads = pool.current_num_threads();
+            results = shard::write_partial(run, &a.codes, &overrides, results, &a.out, threads)?;
+        }
+        None => output::write_outputs(&inv, &codes, &overrides, &results, &a.out, &formats)?,
+    }
     emit(&summary_table(&results))?;
-    Ok(if !invalid.is_empty() {
+    Ok(assess_status(&results))
+}
+
+/// Exit status of an assessment (and of a merge): 2 when bridges were set aside as invalid,
+/// else 0 when every bridge passes, 1 when any fails.
+fn assess_status(results: &spancheck::assess::AssessResults) -> u8 {
+    if !results.invalid_bridges.is_empty() {
         EXIT_INPUT
     } else if results.all_pass() {
         EXIT_OK
     } else {
         EXIT_FAIL
-    })
+    }
 }
 
 fn summary_table(r: &spancheck::assess::AssessResults) -> String {

@@ -11,6 +11,7 @@ mod fe_frequencies;
 mod fe_matrices;
 mod inventory_errors;
 mod moving_force_limits;
+mod shard;
 mod signal;
 mod static_deflection;
 mod verification_coach_static;
