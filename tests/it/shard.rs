@@ -325,6 +325,30 @@ fn merge_refuses_incomplete_inconsistent_and_stale_sets() {
     assert!(std::fs::read(dir.join("m3/results.json")).unwrap() == single);
     std::fs::write(&inv, &original).unwrap();
 
+    // The rule tables moved: accepted while they hash the same; an edited applied table is
+    // stale.
+    let codes = dir.join("codes-copy");
+    std::fs::create_dir_all(&codes).unwrap();
+    for e in std::fs::read_dir(repo("codes")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), codes.join(e.file_name())).unwrap();
+    }
+    let (code, out, err) = merge(&[&parts], &dir.join("m4"), &["--codes", s(&codes)]);
+    assert_eq!(code, code_single, "{out}{err}");
+    assert!(std::fs::read(dir.join("m4/results.json")).unwrap() == single);
+    let table = codes.join("sperling.toml");
+    let text = std::fs::read_to_string(&table).unwrap();
+    std::fs::write(&table, format!("{text}\n# edited\n")).unwrap();
+    refused(
+        &[&parts],
+        &["--codes", s(&codes)],
+        &[
+            s(&table),
+            "changed since the shards ran",
+            "codes/sperling.toml",
+        ],
+    );
+
     // A renamed file.
     let renamed = dir.join("renamed");
     std::fs::create_dir_all(&renamed).unwrap();
@@ -437,4 +461,54 @@ fn shard_numbers_from_the_command_line_and_the_job_engines() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(k8s.join(P2).exists());
+}
+
+#[test]
+fn keep_going_and_an_empty_shard_merge_like_the_single_run() {
+    let dir = tmp("shard-keep");
+    let text = std::fs::read_to_string(repo(SMALL)).unwrap();
+    let inv = dir.join("one-bad.toml");
+    std::fs::write(&inv, text.replace("span_m = 19.40", "span_m = -19.40")).unwrap();
+    let run = |spec: &str, out: &Path| {
+        let mut args = vec![
+            "assess",
+            s(&inv),
+            "--out",
+            s(out),
+            "--tracks",
+            "none",
+            "--speeds",
+            "60:70:10",
+            "--quiet",
+            "--keep-going",
+        ];
+        if !spec.is_empty() {
+            args.extend_from_slice(&["--shard", spec]);
+        }
+        spancheck(&args)
+    };
+    let (code, out, err) = run("", &dir.join("single"));
+    assert_eq!(code, 2, "{out}{err}");
+    // One valid bridge, two shards: one of them is empty, and both exit 2 like the single run.
+    let parts = dir.join("parts");
+    for spec in ["1/2", "2/2"] {
+        let (code, out, err) = run(spec, &parts);
+        assert_eq!(code, 2, "{spec}: {out}{err}");
+    }
+    let held: Vec<usize> = [P1, P2]
+        .iter()
+        .map(|n| {
+            read_json(&parts.join(n))["shard"]["bridges"]
+                .as_array()
+                .unwrap()
+                .len()
+        })
+        .collect();
+    assert_eq!(held, [1, 0]);
+    let (code, out, err) = merge(&[&parts], &dir.join("m"), &[]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(
+        std::fs::read(dir.join("m/results.json")).unwrap()
+            == std::fs::read(dir.join("single/results.json")).unwrap()
+    );
 }
