@@ -36,6 +36,7 @@ pub mod metrics;
 pub mod model;
 pub mod numeric;
 pub mod report;
+pub mod shard;
 pub mod signal;
 pub mod simulate;
 pub mod solver;

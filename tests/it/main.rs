@@ -13,6 +13,7 @@ mod inventory_errors;
 mod moving_force_limits;
 mod report;
 mod selftest;
+mod shard;
 mod signal;
 mod static_deflection;
 mod verification_coach_static;
