@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::Args;
 
 use spancheck::model::inventory;
-use spancheck::verification::{self, Inputs};
+use spancheck::verification::{self, sensitivity, Inputs};
 use spancheck::Error;
 
 use super::{emit, write_atomically, EXIT_FAIL, EXIT_OK};
@@ -24,9 +24,17 @@ pub(super) struct SelftestArgs {
     /// Directory of rule tables whose golden examples are run.
     #[arg(long, default_value = "codes")]
     codes: PathBuf,
+    /// Instead of the catalogue, run the sensitivity study of docs/sensitivity.md (about 130
+    /// coupled runs, 2 minutes): how much the inputs the seed paper leaves open move the
+    /// headline results. Prints the Markdown, or writes it to --report.
+    #[arg(long)]
+    sensitivity: bool,
 }
 
 pub(super) fn run(a: &SelftestArgs) -> anyhow::Result<u8> {
+    if a.sensitivity {
+        return run_sensitivity(a);
+    }
     let start = Instant::now();
     let inv = inventory::load(&a.inventory)?;
     let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
@@ -51,4 +59,31 @@ pub(super) fn run(a: &SelftestArgs) -> anyhow::Result<u8> {
     } else {
         EXIT_FAIL
     })
+}
+
+fn run_sensitivity(a: &SelftestArgs) -> anyhow::Result<u8> {
+    let start = Instant::now();
+    let inv = inventory::load(&a.inventory)?;
+    let progress = |done: usize, total: usize| {
+        eprint!("\rsensitivity: {done}/{total} runs");
+    };
+    let study = sensitivity::run(&inv, &sensitivity::StudyConfig::default(), &progress)?;
+    eprintln!();
+    let md = study.to_markdown(Some(start.elapsed()));
+    match &a.report {
+        Some(path) => {
+            write_atomically(path, |w| std::io::Write::write_all(w, md.as_bytes()))?;
+            emit(&format!(
+                "sensitivity: {} runs, written to {}\n",
+                study.runs,
+                path.display()
+            ))?;
+        }
+        None => emit(&md)?,
+    }
+    eprintln!(
+        "sensitivity: {:.1} min",
+        start.elapsed().as_secs_f64() / 60.0
+    );
+    Ok(EXIT_OK)
 }

@@ -19,6 +19,9 @@
 //! `docs/verification.md`, byte-for-byte reproducible: no timings, no dates, fixed number
 //! formatting). Nothing here prints.
 //!
+//! [`sensitivity`] is the separate, slower study of how much the inputs the seed paper leaves
+//! open move the headline results (`docs/sensitivity.md`).
+//!
 //! ```no_run
 //! use spancheck::verification::{self, Inputs};
 //! use std::path::Path;
@@ -34,6 +37,7 @@ mod beam;
 mod interaction;
 mod render;
 mod rules;
+pub mod sensitivity;
 mod signal;
 
 use thiserror::Error;
