@@ -291,8 +291,8 @@ pub fn yang_yau_engine() -> Result<(f64, f64), CaseError> {
     Ok((w, a))
 }
 
-/// The modal reference (20 modes, Dormand–Prince at rtol 1e-10) of the Yang & Yau case, on
-/// `output_times_s`.
+/// The modal reference (`n_modes` modes, Dormand–Prince at rtol 1e-10) of the Yang & Yau
+/// case, on `output_times_s`.
 fn yang_yau_solve(
     n_modes: usize,
     output_times_s: Vec<f64>,

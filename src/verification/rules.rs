@@ -57,7 +57,10 @@ pub(super) const GOLDEN: Case = Case {
             if let Some((_, id, at, expected, got, tol, unit)) = worst {
                 rows.push(Row::new(
                     format!("GOLDEN/{}", set.code.id),
-                    format!("{file}: {n} examples; worst {id} at {at}"),
+                    format!(
+                        "{file}: {n} example{}; largest difference: {id} at {at}",
+                        if n == 1 { "" } else { "s" }
+                    ),
                     "worked example of the cited clause",
                     (expected, got),
                     unit,
