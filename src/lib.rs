@@ -31,12 +31,15 @@ pub mod assess;
 pub mod codes;
 pub mod error;
 pub mod fe;
+pub mod manifest;
 pub mod metrics;
 pub mod model;
 pub mod numeric;
+pub mod report;
 pub mod signal;
 pub mod simulate;
 pub mod solver;
 pub mod verification;
+pub mod verify;
 
 pub use error::{Error, InputError, Result};

@@ -16,6 +16,8 @@ use spancheck::signal::irregularity::IrregularityConfig;
 use spancheck::solver::vehicle::VehicleModel;
 use spancheck::{simulate, Error};
 
+mod output;
+
 /// Exit status: every check passed / the job succeeded.
 pub const EXIT_OK: u8 = 0;
 /// Exit status: at least one check failed.
@@ -52,6 +54,29 @@ enum Command {
     /// Run the verification catalogue (docs/verification.md) and print its table.
     /// Exit 0 when every check passes, 1 when one fails, 3 on internal error.
     Selftest(selftest::SelftestArgs),
+    /// Check that a results.json still follows from its inputs: re-hash the inventory and rule
+    /// tables its manifest names and re-run a sample of its runs (all with --all). Exit 0 when
+    /// everything matches bit for bit, 1 when anything differs, 2 on bad input.
+    Verify(VerifyArgs),
+}
+
+#[derive(Debug, Args)]
+struct VerifyArgs {
+    /// The results file written by `spancheck assess`.
+    results: PathBuf,
+    /// Re-run the whole assessment instead of a sample.
+    #[arg(long)]
+    all: bool,
+    /// Number of runs in the sample (at least the governing and proposed-speed run of every
+    /// bridge).
+    #[arg(long, default_value_t = 8)]
+    sample: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -64,9 +89,10 @@ struct AssessArgs {
     /// Directory of rule tables.
     #[arg(long, default_value = "codes")]
     codes: PathBuf,
-    /// Output formats (comma-separated). Only json is available yet; html and pdf reports
-    /// are open work.
-    #[arg(long, default_value = "json", value_delimiter = ',')]
+    /// Output formats (comma-separated): json, html, pdf. `results.json` and the per-bridge
+    /// CSVs are always written (verify and merge read them); html adds `report.html`, pdf adds
+    /// `report.pdf` (needs the `typst` CLI).
+    #[arg(long, default_value = "json,html", value_delimiter = ',')]
     format: Vec<String>,
     /// Speed grid FROM:TO:STEP in m/s (default: the inventory's [sweep]).
     #[arg(long, value_name = "FROM:TO:STEP")]
@@ -83,6 +109,16 @@ struct AssessArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Report sign-off: prepared by NAME or NAME,YYYY-MM-DD (overrides the inventory's
+    /// `[signoff]`; blank lines are left for hand signing).
+    #[arg(long, value_name = "NAME[,DATE]")]
+    prepared_by: Option<String>,
+    /// Report sign-off: checked by NAME or NAME,YYYY-MM-DD.
+    #[arg(long, value_name = "NAME[,DATE]")]
+    checked_by: Option<String>,
+    /// Report sign-off: approved by NAME or NAME,YYYY-MM-DD.
+    #[arg(long, value_name = "NAME[,DATE]")]
+    approved_by: Option<String>,
     /// Set invalid [[bridge]] entries aside (listed on stderr and in results.json), assess the
     /// valid ones, and exit 2 at the end. Without it an invalid entry stops before any run.
     #[arg(long)]
@@ -217,6 +253,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Modes(a) => cmd_modes(&a),
         Command::Simulate(a) => cmd_simulate(&a),
         Command::Assess(a) => cmd_assess(&a),
+        Command::Verify(a) => cmd_verify(&a),
         Command::Selftest(a) => selftest::run(&a),
         Command::Codes(c) => {
             let out = match &c {
@@ -308,7 +345,7 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
     };
     let (summary, response) = simulate::run(&req)?;
     if let Some(path) = &a.history {
-        write_atomically(path, |w| response.write_history_csv(w))?;
+        output::write_atomically(path, |w| response.write_history_csv(w))?;
     }
     if a.json {
         emit(&(serde_json::to_string_pretty(&summary)? + "\n"))?;
@@ -371,14 +408,8 @@ fn parse_speeds(s: &str) -> anyhow::Result<(f64, f64, f64)> {
 }
 
 fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
-    for f in &a.format {
-        if f != "json" {
-            return Err(Error::Usage(format!(
-                "--format {f}: only json is available in this version (HTML and PDF reports are not built yet)"
-            ))
-            .into());
-        }
-    }
+    let formats = output::parse_formats(&a.format)?;
+    output::check_formats(&formats)?;
     let (inv, invalid) = if a.keep_going {
         inventory::load_keep_going(&a.inventory)?
     } else {
@@ -388,27 +419,18 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         eprintln!("skipped invalid bridge: {e}");
     }
     let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
+    let signoff = output::signoff(
+        &inv,
+        a.prepared_by.as_deref(),
+        a.checked_by.as_deref(),
+        a.approved_by.as_deref(),
+    )?;
     let overrides = spancheck::assess::Overrides {
         speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
         tracks: a.tracks.clone(),
         rule_sets: a.rule_sets.clone(),
     };
-    let bar = if a.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(0),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} assess [{bar:30}] {pos}/{len} runs  {per_sec}  eta {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        b
-    };
+    let bar = progress_bar(a.quiet, "assess");
     let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
@@ -421,21 +443,16 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         pool.install(|| spancheck::assess::assess(&inv, &codes, &overrides, &progress))?;
     results.invalid_bridges = invalid.iter().map(ToString::to_string).collect();
     bar.finish_and_clear();
-    std::fs::create_dir_all(&a.out).map_err(|source| Error::Io {
-        action: "create",
-        path: a.out.clone(),
-        source,
-    })?;
-    for b in &results.bridges {
-        let path = a.out.join(format!("{}.csv", b.id));
-        write_atomically(&path, |w| {
-            spancheck::assess::AssessResults::write_bridge_csv(b, w)
-        })?;
-    }
-    let json = serde_json::to_string_pretty(&results)? + "\n";
-    write_atomically(&a.out.join("results.json"), |w| {
-        w.write_all(json.as_bytes())
-    })?;
+    results.manifest = Some(output::manifest(
+        &a.inventory,
+        &a.codes,
+        &codes,
+        &results.settings.rule_sets,
+        &overrides,
+    )?);
+    output::write_outputs(
+        &inv, &codes, &overrides, &signoff, &results, &a.out, &formats,
+    )?;
     emit(&summary_table(&results))?;
     Ok(if !invalid.is_empty() {
         EXIT_INPUT
@@ -444,6 +461,80 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     } else {
         EXIT_FAIL
     })
+}
+
+/// A progress bar on stderr (hidden with `--quiet`).
+fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b =
+        indicatif::ProgressBar::with_draw_target(Some(0), indicatif::ProgressDrawTarget::stderr());
+    b.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{spinner}} {what} [{{bar:30}}] {{pos}}/{{len}} runs  {{per_sec}}  eta {{eta}}"
+        ))
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    b
+}
+
+fn cmd_verify(a: &VerifyArgs) -> anyhow::Result<u8> {
+    let text = std::fs::read_to_string(&a.results).map_err(|source| Error::Io {
+        action: "read",
+        path: a.results.clone(),
+        source,
+    })?;
+    let results: spancheck::assess::AssessResults = serde_json::from_str(&text).map_err(|e| {
+        Error::Usage(format!(
+            "{}: not a spancheck results file (schema {}): {e}",
+            a.results.display(),
+            spancheck::assess::SCHEMA_VERSION
+        ))
+    })?;
+    let bar = progress_bar(a.quiet, "verify");
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs.unwrap_or(0))
+        .build()
+        .context("failed to start worker threads")?;
+    let report =
+        pool.install(|| spancheck::verify::verify(&results, a.all, a.sample, &progress))?;
+    bar.finish_and_clear();
+    let mut out = String::new();
+    if let Some(n) = &report.build_note {
+        out += &format!("note: {n}\n");
+    }
+    for c in &report.changed_inputs {
+        out += &format!("CHANGED input {c}\n");
+    }
+    if !report.changed_inputs.is_empty() {
+        out += "runs not re-run: the inputs differ from those the results were computed from\n";
+    }
+    for d in &report.differences {
+        out += &format!("DIFFERS {d}\n");
+    }
+    out += &format!(
+        "{}: inputs {}, {} runs re-run, {} differ\n",
+        if report.ok() {
+            "verified"
+        } else {
+            "NOT verified"
+        },
+        if report.changed_inputs.is_empty() {
+            "unchanged"
+        } else {
+            "changed"
+        },
+        report.rerun.len(),
+        report.differences.len()
+    );
+    emit(&out)?;
+    Ok(if report.ok() { EXIT_OK } else { EXIT_FAIL })
 }
 
 fn summary_table(r: &spancheck::assess::AssessResults) -> String {
@@ -496,35 +587,4 @@ fn summary_table(r: &spancheck::assess::AssessResults) -> String {
         r.bridges_failed
     );
     s
-}
-
-/// Writes a file through a temporary sibling and a rename, so that no truncated file is ever
-/// left under the final name.
-fn write_atomically(
-    path: &std::path::Path,
-    f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
-    ));
-    let file = std::fs::File::create(&tmp).map_err(|source| Error::Io {
-        action: "create",
-        path: tmp.clone(),
-        source,
-    })?;
-    let mut w = std::io::BufWriter::new(file);
-    f(&mut w)
-        .and_then(|()| w.flush())
-        .map_err(|source| Error::Io {
-            action: "write",
-            path: tmp.clone(),
-            source,
-        })?;
-    std::fs::rename(&tmp, path).map_err(|source| Error::Io {
-        action: "rename into",
-        path: path.to_path_buf(),
-        source,
-    })?;
-    Ok(())
 }
