@@ -28,6 +28,8 @@
 #show heading.where(level: 2): it => { v(0.6em); text(12pt, weight: "bold", it.body); v(0.2em) }
 #set table(stroke: (x, y) => (bottom: 0.4pt + rgb("#c0c4c9")), inset: (x: 4pt, y: 3pt))
 #show table: set text(8.5pt)
+// A row never splits across pages (the header row repeats on the next page instead).
+#set table.cell(breakable: false)
 
 #let kv(rows) = table(
   columns: (40%, 60%),

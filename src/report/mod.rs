@@ -416,6 +416,16 @@ fn verdict_row(codes: &Codes, v: &RuleVerdict, note: String) -> VerdictRow {
     }
 }
 
+/// Table order of verdict rows: failures first, then passes, then rules that do not apply
+/// (stable within each group, i.e. in rule-table order).
+fn status_order(status: &str) -> u8 {
+    match status {
+        "fail" => 0,
+        "pass" => 1,
+        _ => 2,
+    }
+}
+
 /// Status rank for "worst": fail > pass > n/a; then utilisation.
 fn worse(a: &RuleVerdict, b: &RuleVerdict) -> bool {
     let rank = |v: &RuleVerdict| match v.status.as_str() {
@@ -687,12 +697,13 @@ fn bridge_section(inp: &Inputs<'_>, b: &BridgeResult, anchor: String) -> Result<
             },
         })
         .collect();
-    let at_proposed = b
+    let mut at_proposed: Vec<VerdictRow> = b
         .at_proposed_speed
         .verdicts
         .iter()
         .map(|v| verdict_row(codes, v, String::new()))
         .collect();
+    at_proposed.sort_by_key(|v| status_order(&v.status));
     let mut worst_of: BTreeMap<&str, (usize, &RuleVerdict, f64)> = BTreeMap::new();
     for sv in &b.speeds {
         for (i, v) in sv.verdicts.iter().enumerate() {
@@ -722,7 +733,7 @@ fn bridge_section(inp: &Inputs<'_>, b: &BridgeResult, anchor: String) -> Result<
             )
         })
         .collect();
-    worst.sort_by_key(|(o, _)| *o);
+    worst.sort_by_key(|(o, r)| (status_order(&r.status), *o));
     let worst = worst.into_iter().map(|(_, r)| r).collect();
 
     let figures = figures(inp, b, &anchor)?;
