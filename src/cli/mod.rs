@@ -114,16 +114,8 @@ struct AssessArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Report sign-off: prepared by NAME or NAME,YYYY-MM-DD (overrides the inventory's
-    /// `[signoff]`; blank lines are left for hand signing).
-    #[arg(long, value_name = "NAME[,DATE]")]
-    prepared_by: Option<String>,
-    /// Report sign-off: checked by NAME or NAME,YYYY-MM-DD.
-    #[arg(long, value_name = "NAME[,DATE]")]
-    checked_by: Option<String>,
-    /// Report sign-off: approved by NAME or NAME,YYYY-MM-DD.
-    #[arg(long, value_name = "NAME[,DATE]")]
-    approved_by: Option<String>,
+    #[command(flatten)]
+    signoff: output::SignoffArgs,
     /// Set invalid [[bridge]] entries aside (listed on stderr and in results.json), assess the
     /// valid ones, and exit 2 at the end. Without it an invalid entry stops before any run.
     #[arg(long)]
@@ -431,12 +423,7 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         eprintln!("skipped invalid bridge: {e}");
     }
     let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
-    let signoff = output::signoff(
-        &inv,
-        a.prepared_by.as_deref(),
-        a.checked_by.as_deref(),
-        a.approved_by.as_deref(),
-    )?;
+    let signoff = a.signoff.resolve(&inv)?;
     let overrides = spancheck::assess::Overrides {
         speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
         tracks: a.tracks.clone(),
@@ -447,19 +434,10 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         .as_deref()
         .map(|s| shard::select(s, &mut inv, &codes, &overrides, a.quiet))
         .transpose()?;
-    let bar = progress_bar(a.quiet, "assess");
-    let progress = |done: usize, total: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.unwrap_or(0))
-        .build()
-        .context("failed to start worker threads")?;
-    let mut results =
-        pool.install(|| spancheck::assess::assess(&inv, &codes, &overrides, &progress))?;
+    let mut results = with_progress(a.quiet, "assess", a.jobs, |progress| {
+        spancheck::assess::assess(&inv, &codes, &overrides, progress)
+    })??;
     results.invalid_bridges = invalid.iter().map(ToString::to_string).collect();
-    bar.finish_and_clear();
     results.manifest = Some(output::manifest(
         &a.inventory,
         &a.codes,
@@ -469,7 +447,7 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     )?);
     match &sharded {
         Some(run) => {
-            let threads = pool.current_num_threads();
+            let threads = a.jobs.unwrap_or_else(rayon::current_num_threads);
             results = shard::write_partial(run, &a.codes, &overrides, results, &a.out, threads)?;
         }
         None => output::write_outputs(
@@ -490,6 +468,28 @@ fn assess_status(results: &spancheck::assess::AssessResults) -> u8 {
     } else {
         EXIT_FAIL
     }
+}
+
+/// Runs `f` on a pool of `jobs` threads (all cores by default) with a progress bar of runs on
+/// stderr (hidden with `quiet`), cleared when `f` returns.
+fn with_progress<T: Send>(
+    quiet: bool,
+    what: &str,
+    jobs: Option<usize>,
+    f: impl FnOnce(&(dyn Fn(usize, usize) + Sync)) -> T + Send,
+) -> anyhow::Result<T> {
+    let bar = progress_bar(quiet, what);
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("failed to start worker threads")?;
+    let out = pool.install(|| f(&progress));
+    bar.finish_and_clear();
+    Ok(out)
 }
 
 /// A progress bar on stderr (hidden with `--quiet`).
@@ -522,18 +522,9 @@ fn cmd_verify(a: &VerifyArgs) -> anyhow::Result<u8> {
             spancheck::assess::SCHEMA_VERSION
         ))
     })?;
-    let bar = progress_bar(a.quiet, "verify");
-    let progress = |done: usize, total: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.unwrap_or(0))
-        .build()
-        .context("failed to start worker threads")?;
-    let report =
-        pool.install(|| spancheck::verify::verify(&results, a.all, a.sample, &progress))?;
-    bar.finish_and_clear();
+    let report = with_progress(a.quiet, "verify", a.jobs, |progress| {
+        spancheck::verify::verify(&results, a.all, a.sample, progress)
+    })??;
     let mut out = String::new();
     if let Some(n) = &report.build_note {
         out += &format!("note: {n}\n");

@@ -114,15 +114,7 @@ pub(crate) fn write_outputs(
     out: &Path,
     formats: &[Format],
 ) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).map_err(|source| Error::Io {
-        action: "create",
-        path: out.to_path_buf(),
-        source,
-    })?;
-    for b in &results.bridges {
-        let path = out.join(format!("{}.csv", b.id));
-        write_atomically(&path, |w| AssessResults::write_bridge_csv(b, w))?;
-    }
+    write_csvs(results, out)?;
     let json = serde_json::to_string_pretty(results)? + "\n";
     write_atomically(&out.join("results.json"), |w| w.write_all(json.as_bytes()))?;
     if !(formats.contains(&Format::Html) || formats.contains(&Format::Pdf)) {
@@ -155,6 +147,20 @@ pub(crate) fn write_outputs(
             path: out.join("report.pdf"),
             source,
         })?;
+    }
+    Ok(())
+}
+
+/// Creates `out` and writes one CSV per bridge of `results` into it.
+pub(crate) fn write_csvs(results: &AssessResults, out: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).map_err(|source| Error::Io {
+        action: "create",
+        path: out.to_path_buf(),
+        source,
+    })?;
+    for b in &results.bridges {
+        let path = out.join(format!("{}.csv", b.id));
+        write_atomically(&path, |w| AssessResults::write_bridge_csv(b, w))?;
     }
     Ok(())
 }
@@ -210,22 +216,34 @@ pub(crate) fn parse_signoff(flag: &str, value: &str) -> anyhow::Result<SignoffEn
     })
 }
 
-/// The inventory's `[signoff]` with the command-line flags taking precedence.
-pub(crate) fn signoff(
-    inv: &Inventory,
-    prepared: Option<&str>,
-    checked: Option<&str>,
-    approved: Option<&str>,
-) -> anyhow::Result<Signoff> {
-    let mut s = inv.signoff.clone();
-    for (flag, v, slot) in [
-        ("--prepared-by", prepared, &mut s.prepared),
-        ("--checked-by", checked, &mut s.checked),
-        ("--approved-by", approved, &mut s.approved),
-    ] {
-        if let Some(v) = v {
-            *slot = parse_signoff(flag, v)?;
+/// The report sign-off flags of `assess` and `merge`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct SignoffArgs {
+    /// Report sign-off: prepared by NAME or NAME,YYYY-MM-DD (overrides the inventory's
+    /// `[signoff]`; blank lines are left for hand signing).
+    #[arg(long, value_name = "NAME[,DATE]")]
+    prepared_by: Option<String>,
+    /// Report sign-off: checked by NAME or NAME,YYYY-MM-DD.
+    #[arg(long, value_name = "NAME[,DATE]")]
+    checked_by: Option<String>,
+    /// Report sign-off: approved by NAME or NAME,YYYY-MM-DD.
+    #[arg(long, value_name = "NAME[,DATE]")]
+    approved_by: Option<String>,
+}
+
+impl SignoffArgs {
+    /// The inventory's `[signoff]` with the flags taking precedence.
+    pub(crate) fn resolve(&self, inv: &Inventory) -> anyhow::Result<Signoff> {
+        let mut s = inv.signoff.clone();
+        for (flag, v, slot) in [
+            ("--prepared-by", &self.prepared_by, &mut s.prepared),
+            ("--checked-by", &self.checked_by, &mut s.checked),
+            ("--approved-by", &self.approved_by, &mut s.approved),
+        ] {
+            if let Some(v) = v {
+                *slot = parse_signoff(flag, v)?;
+            }
         }
+        Ok(s)
     }
-    Ok(s)
 }

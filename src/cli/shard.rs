@@ -33,15 +33,8 @@ pub(crate) struct MergeArgs {
     /// still have the SHA-256 the shards recorded.
     #[arg(long)]
     codes: Option<PathBuf>,
-    /// Report sign-off: prepared by NAME or NAME,YYYY-MM-DD (as for assess).
-    #[arg(long, value_name = "NAME[,DATE]")]
-    prepared_by: Option<String>,
-    /// Report sign-off: checked by NAME or NAME,YYYY-MM-DD.
-    #[arg(long, value_name = "NAME[,DATE]")]
-    checked_by: Option<String>,
-    /// Report sign-off: approved by NAME or NAME,YYYY-MM-DD.
-    #[arg(long, value_name = "NAME[,DATE]")]
-    approved_by: Option<String>,
+    #[command(flatten)]
+    signoff: output::SignoffArgs,
 }
 
 /// The shard an `assess --shard` runs.
@@ -92,15 +85,7 @@ pub(crate) fn write_partial(
     out: &Path,
     threads: usize,
 ) -> anyhow::Result<AssessResults> {
-    std::fs::create_dir_all(out).map_err(|source| Error::Io {
-        action: "create",
-        path: out.to_path_buf(),
-        source,
-    })?;
-    for b in &results.bridges {
-        let path = out.join(format!("{}.csv", b.id));
-        output::write_atomically(&path, |w| AssessResults::write_bridge_csv(b, w))?;
-    }
+    output::write_csvs(&results, out)?;
     let partial = Partial {
         partial_schema_version: shard::PARTIAL_SCHEMA_VERSION,
         shard: ShardInfo {
@@ -148,12 +133,7 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> anyhow::Result<u8> {
     let codes = spancheck::codes::load_dir(&inputs.codes_dir).map_err(Error::from)?;
     let overrides = first.overrides.clone();
     let results = shard::merge(parts, &inv).map_err(Error::from)?;
-    let signoff = output::signoff(
-        &inv,
-        a.prepared_by.as_deref(),
-        a.checked_by.as_deref(),
-        a.approved_by.as_deref(),
-    )?;
+    let signoff = a.signoff.resolve(&inv)?;
     output::write_outputs(
         &inv, &codes, &overrides, &signoff, &results, &a.out, &formats,
     )?;
