@@ -4,6 +4,11 @@
 //!
 //! Run: `cargo bench --bench coupled_step` (release profile; single thread). Results are
 //! recorded in docs/performance.md. A speed target belongs here, never in a timed test.
+//!
+//! Arguments (after `--`): element lengths to run instead of all three, and `--reps N` for the
+//! number of timed runs per row (default 3, best kept). For an instruction count, which the
+//! other engineers' builds on this shared machine do not disturb, run one row once under
+//! callgrind: `valgrind --tool=callgrind target/release/deps/coupled_step-* 0.5 --reps 1`.
 
 use std::path::Path;
 use std::time::Instant;
@@ -16,6 +21,23 @@ use spancheck::solver::vehicle::Consist;
 use spancheck::solver::Newmark;
 
 fn main() {
+    let mut lengths = Vec::new();
+    let mut reps = 3;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--reps" {
+            reps = args
+                .next()
+                .and_then(|n| n.parse().ok())
+                .expect("--reps takes a count");
+        } else if let Ok(h) = a.parse::<f64>() {
+            lengths.push(h);
+        }
+        // Anything else (cargo passes `--bench`) is ignored.
+    }
+    if lengths.is_empty() {
+        lengths = vec![1.0, 0.5, 0.25];
+    }
     let inv = inventory::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/bridges/indian-railways.toml"
@@ -30,10 +52,18 @@ fn main() {
         gamma: 0.5,
     };
     println!(
-        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12}",
-        "elem [m]", "n_s", "n_v", "setup ms", "steps", "run [s]", "µs/step", "steps/s"
+        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12} {:>20}",
+        "elem [m]",
+        "n_s",
+        "n_v",
+        "setup ms",
+        "steps",
+        "run [s]",
+        "µs/step",
+        "steps/s",
+        "peak w [m]"
     );
-    for h in [1.0, 0.5, 0.25] {
+    for h in lengths {
         let mut b = bridge.clone();
         b.element_length_m = h;
         let s =
@@ -41,18 +71,20 @@ fn main() {
         let t0 = Instant::now();
         let sys = CoupledSystem::new(&s, &consist, newmark).expect("system");
         let setup = t0.elapsed();
-        // Best of three runs, to damp noise from the other core.
+        // Best of several runs, to damp noise from the other core.
         let mut best = f64::INFINITY;
         let mut steps = 0;
-        for _ in 0..3 {
+        let mut peak = 0.0;
+        for _ in 0..reps {
             let t = Instant::now();
             let r = sys.run(44.0, &Smooth).expect("run");
             best = best.min(t.elapsed().as_secs_f64());
             steps = r.stats.steps;
+            peak = r.max_midspan_displacement_m();
         }
         let (ns, nv) = sys.dofs();
         println!(
-            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0}",
+            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>20.13e}",
             h,
             ns,
             nv,
@@ -60,7 +92,8 @@ fn main() {
             steps,
             best,
             best / steps as f64 * 1e6,
-            steps as f64 / best
+            steps as f64 / best,
+            peak
         );
     }
 }

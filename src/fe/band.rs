@@ -191,116 +191,278 @@ impl SymBand {
             d[i] = s;
             l[i * w + bw] = 1.0;
         }
-        Ok(LdlBand { n, bw, l, d })
+        Ok(LdlBand::new(n, bw, &l, d))
     }
 }
 
 /// The factors of a [`SymBand`]: unit lower-triangular band `L` and diagonal `D`.
+///
+/// Besides the band, the factors keep what the time loop's solves need to run at the speed of
+/// the floating-point units rather than of index arithmetic: `L`'s columns stored again as
+/// rows (so the backward sweep is a dot product per row, like the forward one, instead of a
+/// scatter), and the **profile** of `L` as runs of rows that share one fixed kernel width.
+/// A beam numbered along the track has two kinds of rows: where rail and deck share a station
+/// (four DOFs per node) a row reaches back up to 7 DOFs, on the approaches (rail only, two
+/// DOFs per node) only 3, while the band stores 7 for both. LDLᵀ creates no fill-in outside a
+/// row's profile, so the entries skipped are exact zeros and skipping them changes no bit of
+/// the result.
 #[derive(Debug, Clone)]
 pub struct LdlBand {
     n: usize,
     bw: usize,
-    l: Vec<f64>,
     d: Vec<f64>,
+    /// Forward sweep: per row `i` of a run of width `W`, `L[i][i−W] … L[i][i−1]`.
+    fwd: Runs,
+    /// Backward sweep: per column `i` of a run of width `W`, `L[i+1][i] … L[i+W][i]`.
+    bwd: Runs,
+}
+
+/// Rows `start..end` handled by one kernel of fixed width; their coefficients, `width` (or
+/// `2·width + 1` for [`FusedPair`]) per row, start at `offset` of the owner's storage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Run {
+    start: usize,
+    end: usize,
+    width: usize,
+    offset: usize,
+}
+
+/// Runs of rows and their kernel-ready coefficients, in row order.
+#[derive(Debug, Clone, Default)]
+struct Runs {
+    runs: Vec<Run>,
+    coef: Vec<f64>,
+}
+
+impl Runs {
+    /// Groups rows of profile reach `reach(i)` into runs of kernel width `min(3, bw)` or `bw`
+    /// (the two reaches of a rail/deck mesh, see [`LdlBand`]; a finer grouping would only give
+    /// runs of a few rows) and stores `per_row(width)` coefficients of each row from `coef(i, k)`
+    /// for `k < per_row(width)`.
+    fn build(
+        n: usize,
+        bw: usize,
+        reach: impl Fn(usize) -> usize,
+        per_row: impl Fn(usize) -> usize,
+        coef: impl Fn(usize, usize, usize) -> f64,
+    ) -> Self {
+        let narrow = bw.min(3);
+        let mut out = Runs::default();
+        for i in 0..n {
+            let width = if reach(i) <= narrow { narrow } else { bw };
+            match out.runs.last_mut() {
+                Some(r) if r.width == width => r.end = i + 1,
+                _ => out.runs.push(Run {
+                    start: i,
+                    end: i + 1,
+                    width,
+                    offset: out.coef.len(),
+                }),
+            }
+            out.coef
+                .extend((0..per_row(width)).map(|k| coef(i, width, k)));
+        }
+        out
+    }
+
+    fn coef(&self, r: &Run, per_row: usize) -> &[f64] {
+        &self.coef[r.offset..r.offset + (r.end - r.start) * per_row]
+    }
+}
+
+/// `Σ a[k]·x[k]` in two interleaved partial sums (the two lanes of one SSE2/NEON register);
+/// the order is fixed, so the result is reproducible. Inlined into kernels whose lengths are
+/// compile-time constants, it unrolls completely.
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], x: &[f64]) -> f64 {
+    let n = a.len();
+    let x = &x[..n];
+    match n {
+        0 => 0.0,
+        1 => a[0] * x[0],
+        _ => {
+            let (mut s0, mut s1) = (a[0] * x[0], a[1] * x[1]);
+            let mut k = 2;
+            while k + 1 < n {
+                s0 += a[k] * x[k];
+                s1 += a[k + 1] * x[k + 1];
+                k += 2;
+            }
+            if k < n {
+                s0 += a[k] * x[k];
+            }
+            s0 + s1
+        }
+    }
+}
+
+/// Forward sweep `y_i = b_i − Σ_{k=1..W} L[i][i−k]·y_{i−k}` over the rows of one run: `xs`
+/// holds the `W` values before the run, then the run's right-hand side, which becomes `y`.
+/// The nearest term, which waits for the row before, is subtracted last, so that the other
+/// `W − 1` overlap that wait.
+///
+/// The previous row's result is carried in a register (`near`): read back from memory it
+/// would add a store-to-load forwarding delay to the chain, which sets the speed of the sweep.
+#[inline(always)]
+fn forward<const W: usize>(coef: &[f64], xs: &mut [f64]) {
+    forward_dyn(W, coef, xs);
+}
+
+#[inline(always)]
+fn forward_dyn(w: usize, coef: &[f64], xs: &mut [f64]) {
+    assert_eq!(xs.len(), coef.len() / w + w);
+    let mut near = xs[w - 1];
+    for (j, c) in coef.chunks_exact(w).enumerate() {
+        let far = dot(&c[..w - 1], &xs[j..j + w - 1]);
+        near = (xs[j + w] - far) - c[w - 1] * near;
+        xs[j + w] = near;
+    }
+}
+
+/// Diagonal and backward sweep `x_i = y_i/D_i − Σ_{k=1..W} L[i+k][i]·x_{i+k}` over the
+/// columns of one run, last first: `xs` holds the run's `y`, which becomes `x`, then the `W`
+/// values after the run.
+#[inline(always)]
+fn backward<const W: usize>(coef: &[f64], d: &[f64], xs: &mut [f64]) {
+    backward_dyn(W, coef, d, xs);
+}
+
+#[inline(always)]
+fn backward_dyn(w: usize, coef: &[f64], d: &[f64], xs: &mut [f64]) {
+    let m = d.len();
+    assert!(xs.len() == m + w && coef.len() == m * w);
+    let mut near = xs[m];
+    for j in (0..m).rev() {
+        let c = &coef[j * w..j * w + w];
+        let far = dot(&c[1..], &xs[j + 2..j + w + 1]);
+        near = (xs[j] / d[j] - far) - c[0] * near;
+        xs[j] = near;
+    }
 }
 
 impl LdlBand {
+    fn new(n: usize, bw: usize, l: &[f64], d: Vec<f64>) -> Self {
+        let w = bw + 1;
+        // L[i][j] for j ≤ i; zero outside the band and for j < 0.
+        let at = |i: usize, j: isize| -> f64 {
+            if j < 0 || i >= n || (j as usize) > i || i - j as usize > bw {
+                0.0
+            } else {
+                l[i * w + bw - (i - j as usize)]
+            }
+        };
+        // A row reaches back to its first stored non-zero, a column down to its last one.
+        let row_reach = |i: usize| {
+            (1..=bw)
+                .rev()
+                .find(|&k| at(i, i as isize - k as isize) != 0.0)
+                .unwrap_or(0)
+        };
+        let col_reach = |i: usize| {
+            (1..=bw)
+                .rev()
+                .find(|&k| at(i + k, i as isize) != 0.0)
+                .unwrap_or(0)
+        };
+        let fwd = Runs::build(
+            n,
+            bw,
+            row_reach,
+            |width| width,
+            |i, width, k| at(i, (i + k) as isize - width as isize),
+        );
+        let bwd = Runs::build(
+            n,
+            bw,
+            col_reach,
+            |width| width,
+            |i, _, k| at(i + 1 + k, i as isize),
+        );
+        Self { n, bw, d, fwd, bwd }
+    }
+
     /// Order of the factorised matrix.
     #[must_use]
     pub fn n(&self) -> usize {
         self.n
     }
 
-    /// Solves `A·x = b` in place (`b` becomes `x`), `O(n·b)`.
+    /// Zeros [`LdlBand::solve_padded`] needs on each side of the vector: the half-bandwidth.
+    #[must_use]
+    pub fn padding(&self) -> usize {
+        self.bw
+    }
+
+    /// Solves `A·x = b` in place (`b` becomes `x`), `O(n·b)`. Allocates a padded copy; a time
+    /// loop should keep its vectors padded and call [`LdlBand::solve_padded`].
     pub fn solve_in_place(&self, x: &mut [f64]) {
         assert_eq!(x.len(), self.n);
-        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
-        // Forward: L y = b.
-        for i in 0..n {
-            let j0 = i.saturating_sub(bw);
-            let row = &self.l[i * w + bw - (i - j0)..i * w + bw];
-            let mut s = x[i];
-            for (k, &a) in row.iter().enumerate() {
-                s -= a * x[j0 + k];
+        let p = self.bw;
+        let mut xp = vec![0.0; self.n + 2 * p];
+        xp[p..p + self.n].copy_from_slice(x);
+        self.solve_padded(&mut xp);
+        x.copy_from_slice(&xp[p..p + self.n]);
+    }
+
+    /// Solves `A·x = b` in place on a padded vector: `xp` has length `n + 2·padding()`, holds
+    /// `b` at offset `padding()` and zeros around it, and on return holds `x` there; the
+    /// padding stays zero (for finite `x`). `O(n·b)` with no allocation: every row reads a
+    /// fixed-length window of stored values, with no branches inside a run of rows.
+    pub fn solve_padded(&self, xp: &mut [f64]) {
+        self.solve_padded_from(xp, 0);
+    }
+
+    /// [`LdlBand::solve_padded`] for a right-hand side that is zero before row
+    /// `first_nonzero`: the forward sweep starts there (the rows before would only compute
+    /// zeros), the result is the same bit for bit.
+    fn solve_padded_from(&self, xp: &mut [f64], first_nonzero: usize) {
+        let (n, bw) = (self.n, self.bw);
+        assert_eq!(xp.len(), n + 2 * bw, "padded vector length");
+        for r in self.fwd.runs.iter().filter(|r| r.end > first_nonzero) {
+            let w = r.width;
+            let start = r.start.max(first_nonzero);
+            let coef = &self.fwd.coef(r, w)[(start - r.start) * w..];
+            let xs = &mut xp[bw + start - w..bw + r.end];
+            match w {
+                1 => forward::<1>(coef, xs),
+                2 => forward::<2>(coef, xs),
+                3 => forward::<3>(coef, xs),
+                4 => forward::<4>(coef, xs),
+                5 => forward::<5>(coef, xs),
+                6 => forward::<6>(coef, xs),
+                7 => forward::<7>(coef, xs),
+                8 => forward::<8>(coef, xs),
+                _ => forward_dyn(w, coef, xs),
             }
-            x[i] = s;
         }
-        // Diagonal.
-        for (xi, di) in x.iter_mut().zip(&self.d) {
-            *xi /= di;
-        }
-        // Backward: Lᵀ x = y, column-oriented over the stored rows.
-        for i in (0..n).rev() {
-            let xi = x[i];
-            let j0 = i.saturating_sub(bw);
-            let row = &self.l[i * w + bw - (i - j0)..i * w + bw];
-            for (k, &a) in row.iter().enumerate() {
-                x[j0 + k] -= a * xi;
+        for r in self.bwd.runs.iter().rev() {
+            let (coef, w) = (self.bwd.coef(r, r.width), r.width);
+            let d = &self.d[r.start..r.end];
+            let xs = &mut xp[bw + r.start..bw + r.end + w];
+            match w {
+                1 => backward::<1>(coef, d, xs),
+                2 => backward::<2>(coef, d, xs),
+                3 => backward::<3>(coef, d, xs),
+                4 => backward::<4>(coef, d, xs),
+                5 => backward::<5>(coef, d, xs),
+                6 => backward::<6>(coef, d, xs),
+                7 => backward::<7>(coef, d, xs),
+                8 => backward::<8>(coef, d, xs),
+                _ => backward_dyn(w, coef, d, xs),
             }
         }
     }
 
     /// Solves `A·x = b` for a right-hand side that is zero before row `first_nonzero`,
-    /// skipping the forward sweep over the leading zero rows.
+    /// skipping the forward sweep over the leading zero rows (same result as
+    /// [`LdlBand::solve_in_place`], bit for bit). Allocates a padded copy.
     pub fn solve_sparse_rhs_in_place(&self, x: &mut [f64], first_nonzero: usize) {
         assert_eq!(x.len(), self.n);
-        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
-        for i in first_nonzero..n {
-            let j0 = i.saturating_sub(bw).max(first_nonzero);
-            let row = &self.l[i * w + bw - (i - j0)..i * w + bw];
-            let mut s = x[i];
-            for (k, &a) in row.iter().enumerate() {
-                s -= a * x[j0 + k];
-            }
-            x[i] = s;
-        }
-        for (xi, di) in x[first_nonzero..].iter_mut().zip(&self.d[first_nonzero..]) {
-            *xi /= di;
-        }
-        for i in (0..n).rev() {
-            let xi = x[i];
-            let j0 = i.saturating_sub(bw);
-            let row = &self.l[i * w + bw - (i - j0)..i * w + bw];
-            for (k, &a) in row.iter().enumerate() {
-                x[j0 + k] -= a * xi;
-            }
-        }
-    }
-
-    /// Solves `A·x = b` in place like [`LdlBand::solve_in_place`], using `scratch` (any
-    /// length; resized to `n + b`) as a zero-padded copy so that every row's inner loop has
-    /// the fixed length `b` (rows near the top read stored zeros instead of branching). Same
-    /// result to round-off, about twice as fast for small bandwidths.
-    pub fn solve_in_place_padded(&self, x: &mut [f64], scratch: &mut Vec<f64>) {
-        assert_eq!(x.len(), self.n);
-        let (n, bw, w) = (self.n, self.bw, self.bw + 1);
-        scratch.clear();
-        scratch.resize(n + bw, 0.0);
-        scratch[bw..].copy_from_slice(x);
-        let xp = scratch.as_mut_slice();
-        for i in 0..n {
-            let row = &self.l[i * w..i * w + bw];
-            let (head, tail) = xp.split_at_mut(bw + i);
-            let prev = &head[i..i + bw];
-            let mut s = tail[0];
-            for k in 0..bw {
-                s -= row[k] * prev[k];
-            }
-            tail[0] = s;
-        }
-        for (xi, di) in xp[bw..].iter_mut().zip(&self.d) {
-            *xi /= di;
-        }
-        for i in (0..n).rev() {
-            let row = &self.l[i * w..i * w + bw];
-            let (head, tail) = xp.split_at_mut(bw + i);
-            let xi = tail[0];
-            let prev = &mut head[i..i + bw];
-            for k in 0..bw {
-                prev[k] -= row[k] * xi;
-            }
-        }
-        x.copy_from_slice(&xp[bw..]);
+        let p = self.bw;
+        let mut xp = vec![0.0; self.n + 2 * p];
+        xp[p..p + self.n].copy_from_slice(x);
+        self.solve_padded_from(&mut xp, first_nonzero);
+        x.copy_from_slice(&xp[p..p + self.n]);
     }
 
     /// Smallest and largest pivot of `D`, a cheap conditioning indicator.
@@ -355,18 +517,65 @@ mod tests {
         assert_eq!(b1, b2);
     }
 
+    /// A band whose rows reach back `bw` only in the middle third, as on a rail/deck mesh:
+    /// exercises both kernel widths and the switches between them.
+    fn two_widths(n: usize, bw: usize) -> SymBand {
+        let mut a = SymBand::zeros(n, bw);
+        for i in 0..n {
+            a.add(i, i, 10.0 + i as f64);
+            let reach = if i > n / 3 && i < 2 * n / 3 { bw } else { 3 };
+            for k in 1..=reach.min(i) {
+                a.add(i, i - k, 1.0 / (1.0 + (i + k) as f64));
+            }
+        }
+        a
+    }
+
     #[test]
-    fn padded_solve_equals_plain_solve() {
-        let a = spd(41, 6);
-        let f = a.factor().unwrap();
-        let b: Vec<f64> = (0..41).map(|i| (i as f64 * 0.7).cos()).collect();
-        let mut x1 = b.clone();
-        let mut x2 = b.clone();
-        let mut scratch = Vec::new();
-        f.solve_in_place(&mut x1);
-        f.solve_in_place_padded(&mut x2, &mut scratch);
-        for (p, q) in x1.iter().zip(&x2) {
-            assert!((p - q).abs() <= 1e-14 * p.abs().max(1.0), "{p} vs {q}");
+    fn padded_solve_recovers_the_solution() {
+        for (a, n) in [(spd(41, 6), 41), (two_widths(60, 7), 60), (spd(30, 11), 30)] {
+            let f = a.factor().unwrap();
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).cos()).collect();
+            let mut b = vec![0.0; n];
+            a.mul_vec(&x, &mut b);
+            let p = f.padding();
+            let mut xp = vec![0.0; n + 2 * p];
+            xp[p..p + n].copy_from_slice(&b);
+            f.solve_padded(&mut xp);
+            for (q, r) in x.iter().zip(&xp[p..p + n]) {
+                assert!((q - r).abs() <= 1e-14, "{q} vs {r}");
+            }
+            assert!(xp[..p].iter().chain(&xp[p + n..]).all(|&z| z == 0.0));
+        }
+    }
+
+    #[test]
+    fn profile_runs_follow_the_rows() {
+        let f = two_widths(60, 7).factor().unwrap();
+        let widths: Vec<usize> = f.fwd.runs.iter().map(|r| r.width).collect();
+        assert_eq!(widths, [3, 7, 3]);
+        assert_eq!(f.fwd.runs[1].start, 21);
+    }
+
+    #[test]
+    fn fused_product_equals_two_products() {
+        let (a, b) = (two_widths(50, 7), spd(50, 7));
+        let p = FusedPair::new(&a, &b);
+        let x: Vec<f64> = (0..50).map(|i| (i as f64 * 0.3).sin()).collect();
+        let y: Vec<f64> = (0..50).map(|i| (i as f64 * 0.9).cos()).collect();
+        let pad = |v: &[f64]| [vec![0.0; 7], v.to_vec(), vec![0.0; 7]].concat();
+        let mut out = vec![0.0; 50];
+        p.mul2(&pad(&x), &pad(&y), &mut out);
+        let (mut ax, mut by) = (vec![0.0; 50], vec![0.0; 50]);
+        a.mul_vec(&x, &mut ax);
+        b.mul_vec(&y, &mut by);
+        for i in 0..50 {
+            let e = ax[i] + by[i];
+            assert!(
+                (out[i] - e).abs() <= 1e-14 * e.abs().max(1.0),
+                "{} vs {e}",
+                out[i]
+            );
         }
     }
 
@@ -387,39 +596,89 @@ mod tests {
 /// Two symmetric band matrices of the same half-bandwidth stored as full rows side by side,
 /// for the fused product `A·x + B·y` that forms the Newmark right-hand side `M·ũa + C·ũv` in
 /// one pass. Each row holds `2b + 1` entries centred on the diagonal; the inputs are padded
-/// with `b` zeros at each end so the inner loop has a fixed length and no branches.
+/// with `b` zeros at each end so the inner loop has a fixed length and no branches. As for
+/// [`LdlBand`], rows are grouped into runs of half-width `min(3, b)` or `b` by the reach of
+/// their non-zeros (3 on rail-only approaches), and the exact zeros outside are skipped.
 #[derive(Debug, Clone)]
 pub struct FusedPair {
     n: usize,
     bw: usize,
-    a: Vec<f64>,
-    b: Vec<f64>,
+    /// Per row of a run of half-width `H`: `A[i][i−H] … A[i][i+H]`.
+    a: Runs,
+    /// The same for `B`, with the same runs.
+    b: Runs,
+}
+
+/// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `H`, `N = 2H + 1` terms;
+/// `x`, `y` hold the run's values with `H` more on each side.
+#[inline(always)]
+fn mul2_run<const N: usize>(a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
+    assert!(a.len() == out.len() * N && x.len() == out.len() + N - 1 && y.len() == x.len());
+    for (j, ((ca, cb), o)) in a
+        .chunks_exact(N)
+        .zip(b.chunks_exact(N))
+        .zip(out.iter_mut())
+        .enumerate()
+    {
+        *o = dot(ca, &x[j..j + N]) + dot(cb, &y[j..j + N]);
+    }
+}
+
+fn mul2_run_dyn(m: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
+    assert!(a.len() == out.len() * m && x.len() == out.len() + m - 1 && y.len() == x.len());
+    for (j, ((ca, cb), o)) in a
+        .chunks_exact(m)
+        .zip(b.chunks_exact(m))
+        .zip(out.iter_mut())
+        .enumerate()
+    {
+        *o = dot(ca, &x[j..j + m]) + dot(cb, &y[j..j + m]);
+    }
 }
 
 impl FusedPair {
-    /// Copies `a` and `b` (orders must agree) into full-row storage.
+    /// Copies `a` and `b` (orders must agree) into run storage.
     #[must_use]
     pub fn new(a: &SymBand, b: &SymBand) -> Self {
         assert_eq!(a.n, b.n, "matrix orders differ");
         let n = a.n;
         let bw = a.bw.max(b.bw);
-        let w = 2 * bw + 1;
-        let mut fa = vec![0.0; n * w];
-        let mut fb = vec![0.0; n * w];
-        for i in 0..n {
-            for k in 0..w {
-                let j = i as isize + k as isize - bw as isize;
-                if j >= 0 && (j as usize) < n {
-                    fa[i * w + k] = a.get(i, j as usize);
-                    fb[i * w + k] = b.get(i, j as usize);
-                }
+        let get = |m: &SymBand, i: usize, j: isize| {
+            if j < 0 || j as usize >= n {
+                0.0
+            } else {
+                m.get(i, j as usize)
             }
-        }
+        };
+        let reach = |i: usize| {
+            (1..=bw)
+                .rev()
+                .find(|&k| {
+                    let (lo, hi) = (i as isize - k as isize, (i + k) as isize);
+                    [get(a, i, lo), get(a, i, hi), get(b, i, lo), get(b, i, hi)]
+                        .iter()
+                        .any(|&v| v != 0.0)
+                })
+                .unwrap_or(0)
+        };
+        let col = |i: usize, h: usize, k: usize| (i + k) as isize - h as isize;
         Self {
             n,
             bw,
-            a: fa,
-            b: fb,
+            a: Runs::build(
+                n,
+                bw,
+                reach,
+                |h| 2 * h + 1,
+                |i, h, k| get(a, i, col(i, h, k)),
+            ),
+            b: Runs::build(
+                n,
+                bw,
+                reach,
+                |h| 2 * h + 1,
+                |i, h, k| get(b, i, col(i, h, k)),
+            ),
         }
     }
 
@@ -432,22 +691,27 @@ impl FusedPair {
     /// `out = A·x + B·y`, with `x_pad`, `y_pad` of length `n + 2b` holding `x`, `y` at
     /// offset `b` and zeros in the padding.
     pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
-        let w = 2 * self.bw + 1;
+        let bw = self.bw;
         assert!(
-            x_pad.len() == self.n + 2 * self.bw
-                && y_pad.len() == x_pad.len()
-                && out.len() == self.n
+            x_pad.len() == self.n + 2 * bw && y_pad.len() == x_pad.len() && out.len() == self.n
         );
-        for (i, o) in out.iter_mut().enumerate() {
-            let ra = &self.a[i * w..i * w + w];
-            let rb = &self.b[i * w..i * w + w];
-            let xs = &x_pad[i..i + w];
-            let ys = &y_pad[i..i + w];
-            let mut acc = 0.0;
-            for k in 0..w {
-                acc += ra[k] * xs[k] + rb[k] * ys[k];
+        for r in &self.a.runs {
+            let m = 2 * r.width + 1;
+            let (ca, cb) = (self.a.coef(r, m), self.b.coef(r, m));
+            let window = bw + r.start - r.width..bw + r.end + r.width;
+            let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
+            let o = &mut out[r.start..r.end];
+            match r.width {
+                1 => mul2_run::<3>(ca, cb, x, y, o),
+                2 => mul2_run::<5>(ca, cb, x, y, o),
+                3 => mul2_run::<7>(ca, cb, x, y, o),
+                4 => mul2_run::<9>(ca, cb, x, y, o),
+                5 => mul2_run::<11>(ca, cb, x, y, o),
+                6 => mul2_run::<13>(ca, cb, x, y, o),
+                7 => mul2_run::<15>(ca, cb, x, y, o),
+                8 => mul2_run::<17>(ca, cb, x, y, o),
+                _ => mul2_run_dyn(m, ca, cb, x, y, o),
             }
-            *o = acc;
         }
     }
 }

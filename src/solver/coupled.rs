@@ -42,7 +42,7 @@ use super::profile::RailProfile;
 use super::vehicle::{Consist, UnitKind};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
-use crate::fe::band::{FusedPair, LdlBand};
+use crate::fe::band::{dot, FusedPair, LdlBand};
 use crate::fe::beam::{dot4, Shape};
 use crate::fe::{factor_error, Structure};
 
@@ -56,15 +56,23 @@ pub struct CoupledSystem<'a> {
     a_s: LdlBand,
     /// `M` and `C` fused for the right-hand side.
     mc: FusedPair,
-    /// Receptance table among running-beam DOFs (row-major `nr × nr`).
+    /// Receptance table `A⁻¹` among running-beam DOFs, row-major `nr × nr`. The DOFs are
+    /// numbered two per node (`w`, `θ`), constrained ones included as zero rows and columns,
+    /// so that element `e` owns the contiguous rows and columns `2e … 2e+3`.
     r_table: Vec<f64>,
     nr: usize,
-    /// Global → running-beam local DOF index.
-    local: Vec<Option<usize>>,
-    /// Per unit: `A_v⁻¹` (small dense).
-    unit_inv: Vec<DMatrix<f64>>,
+    /// Per running-beam element: where its four DOFs sit in the padded structural vectors, a
+    /// constrained DOF pointing at the first padding slot (which stays zero).
+    elem_slots: Vec<[usize; 4]>,
+    /// Per running-beam element: 1 for a free DOF, 0 for a constrained one. Shape functions
+    /// are masked with it, so a constrained DOF contributes exact zeros and needs no branch.
+    elem_mask: Vec<[f64; 4]>,
+    /// Per unit: `A_v⁻¹` (row-major, `n_u × n_u`).
+    unit_inv: Vec<Vec<f64>>,
+    /// Per unit: `C_v` (row-major, `n_u × n_u`).
+    unit_damping: Vec<Vec<f64>>,
     /// Per wheel: `A_v⁻¹·g_w` over its unit's DOFs.
-    psi: Vec<DVector<f64>>,
+    psi: Vec<Vec<f64>>,
     /// Per wheel: for each wheel of the same unit (by index into `consist.wheels`), `G_wl`.
     g_same: Vec<Vec<(usize, f64)>>,
 }
@@ -220,10 +228,14 @@ pub struct StaticState {
 #[derive(Debug, Clone, Copy)]
 struct OnBeam {
     wheel: usize,
-    elem: usize,
+    /// First row of its element's block in the receptance table (`2e`).
+    block: usize,
+    /// Its element's DOFs in the padded structural vectors (see `elem_slots`).
+    slots: [usize; 4],
+    /// Shape functions at the contact point, masked at constrained DOFs.
     n: [f64; 4],
     /// Row of the contact force on `u₊` (`P = β + κ·gᵀq₊ − h·u₊`); for a massless contact
-    /// it is also the column through which `u₊` drives the suspension (`p = h`).
+    /// it is also the column through which `u₊` drives the suspension (`p = h`). Masked.
     h: [f64; 4],
     kappa: f64,
     beta: f64,
@@ -254,24 +266,33 @@ impl<'a> CoupledSystem<'a> {
         let a_s = a
             .factor()
             .map_err(factor_error("effective structural matrix"))?;
+        let mc = FusedPair::new(&structure.mass, &structure.damping);
+        // The right-hand side is formed in the padded vector the solve works on.
+        assert_eq!(mc.padding(), a_s.padding(), "M/C and A band widths");
         let beam = structure.running_beam();
-        let mut local = vec![None; structure.n_dof];
-        let mut globals = Vec::new();
-        for d in beam.dofs.iter().flatten().flatten() {
-            local[*d] = Some(globals.len());
-            globals.push(*d);
-        }
-        let nr = globals.len();
+        let pad = a_s.padding();
+        let nr = 2 * beam.dofs.len();
         let mut r_table = vec![0.0; nr * nr];
         let mut x = vec![0.0; structure.n_dof];
-        for (j, &g) in globals.iter().enumerate() {
+        let free: Vec<(usize, usize)> = (0..nr)
+            .filter_map(|li| beam.dofs[li / 2][li % 2].map(|g| (li, g)))
+            .collect();
+        for &(lj, g) in &free {
             x.fill(0.0);
             x[g] = 1.0;
             a_s.solve_sparse_rhs_in_place(&mut x, g);
-            for (i, &gi) in globals.iter().enumerate() {
-                r_table[i * nr + j] = x[gi];
+            for &(li, gi) in &free {
+                r_table[li * nr + lj] = x[gi];
             }
         }
+        let elem_dofs = (0..beam.n_elements()).map(|e| beam.element_dofs(e));
+        let elem_slots = elem_dofs
+            .clone()
+            .map(|d| d.map(|g| g.map_or(0, |g| pad + g)))
+            .collect();
+        let elem_mask = elem_dofs
+            .map(|d| d.map(|g| if g.is_some() { 1.0 } else { 0.0 }))
+            .collect();
         let mut unit_inv = Vec::with_capacity(consist.units.len());
         for u in &consist.units {
             let n = u.mass.len();
@@ -288,7 +309,7 @@ impl<'a> CoupledSystem<'a> {
             })?;
             unit_inv.push(inv);
         }
-        let mut psi = Vec::with_capacity(consist.wheels.len());
+        let mut psi: Vec<DVector<f64>> = Vec::with_capacity(consist.wheels.len());
         for w in &consist.wheels {
             let u = &consist.units[w.unit];
             let n = u.mass.len();
@@ -298,6 +319,7 @@ impl<'a> CoupledSystem<'a> {
             }
             psi.push(&unit_inv[w.unit] * g);
         }
+        let row_major = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
         let mut g_same = Vec::with_capacity(consist.wheels.len());
         for w in &consist.wheels {
             let off = consist.units[w.unit].dof_offset;
@@ -319,12 +341,18 @@ impl<'a> CoupledSystem<'a> {
             newmark,
             c,
             a_s,
-            mc: FusedPair::new(&structure.mass, &structure.damping),
+            mc,
             r_table,
             nr,
-            local,
-            unit_inv,
-            psi,
+            elem_slots,
+            elem_mask,
+            unit_inv: unit_inv.iter().map(row_major).collect(),
+            unit_damping: consist
+                .units
+                .iter()
+                .map(|u| row_major(&u.damping))
+                .collect(),
+            psi: psi.iter().map(|p| p.as_slice().to_vec()).collect(),
             g_same,
         })
     }
@@ -360,18 +388,18 @@ impl<'a> CoupledSystem<'a> {
         };
         let sys = Self::with_coefficients(structure, consist, nm, zero)?;
         let n = structure.n_dof;
-        let zeros_s = vec![0.0; n];
+        let zeros_s = vec![0.0; n + 2 * sys.a_s.padding()];
         let zeros_v = vec![0.0; consist.n_dof];
         let static_loads: Vec<f64> = consist.wheels.iter().map(|_| 0.0).collect();
         let body = consist.body_weights();
-        let mut ws = Workspace::new(n, consist.n_dof, consist.wheels.len());
+        let mut ws = Workspace::new(n, sys.a_s.padding(), consist.n_dof, consist.wheels.len());
         sys.solve_step(
             &mut ws,
             StepInputs {
                 speed_m_per_s: 0.0,
                 front_x_m,
+                ua: &zeros_s,
                 uv: &zeros_s,
-                padded: None,
                 qa: &zeros_v,
                 qv: &zeros_v,
                 wheel_static_load_n: &static_loads,
@@ -380,7 +408,7 @@ impl<'a> CoupledSystem<'a> {
             },
         );
         let q = ws.q_new.clone();
-        let u = ws.u_new.clone();
+        let u = ws.u().to_vec();
         Ok(StaticState {
             contact_force_n: ws.forces.clone(),
             vehicle_q: q,
@@ -438,7 +466,7 @@ impl<'a> CoupledSystem<'a> {
         let mut uv = vec![0.0; n + 2 * pad];
         let mut qa = vec![0.0; nq];
         let mut qv = vec![0.0; nq];
-        let mut ws = Workspace::new(n, nq, nw);
+        let mut ws = Workspace::new(n, self.a_s.padding(), nq, nw);
 
         let mid = 0.5 * s.span_m;
         let deck_probe = Probe::new(&s.deck, mid);
@@ -501,8 +529,8 @@ impl<'a> CoupledSystem<'a> {
                 StepInputs {
                     speed_m_per_s,
                     front_x_m: front0 + speed_m_per_s * t,
-                    uv: &uv[pad..pad + n],
-                    padded: Some((&ua, &uv)),
+                    ua: &ua,
+                    uv: &uv,
                     qa: &qa,
                     qv: &qv,
                     wheel_static_load_n: &static_loads,
@@ -511,7 +539,7 @@ impl<'a> CoupledSystem<'a> {
                 },
             );
             for i in 0..n {
-                let un = ws.u_new[i];
+                let un = ws.u_new[ws.pad + i];
                 let a_new = c.a0 * (un - u[i]) - c.a2 * ud[i] - c.a3 * udd[i];
                 ud[i] += dt * ((1.0 - gamma) * udd[i] + gamma * a_new);
                 udd[i] = a_new;
@@ -612,21 +640,17 @@ impl<'a> CoupledSystem<'a> {
         let c = self.c;
         let v = inp.speed_m_per_s;
         let beam = s.running_beam();
-        // Structure right-hand side f_s = M·ũa + C·ũv.
-        match inp.padded {
-            Some((ua, uv)) => self.mc.mul2(ua, uv, &mut ws.b),
-            _ => ws.b.fill(0.0),
-        }
+        let (n, pad) = (s.n_dof, ws.pad);
+        // Structure right-hand side f_s = M·ũa + C·ũv, built in the padded vector the solve
+        // works on.
+        self.mc.mul2(inp.ua, inp.uv, &mut ws.u_new[pad..pad + n]);
         // Vehicle right-hand side f_v = M_v·q̃a + C_v·q̃v (+ extra).
-        for unit in &consist.units {
+        for (unit, cv) in consist.units.iter().zip(&self.unit_damping) {
             let o = unit.dof_offset;
             let nu = unit.mass.len();
-            for i in 0..nu {
-                let mut f = unit.mass[i] * inp.qa[o + i];
-                for j in 0..nu {
-                    f += unit.damping[(i, j)] * inp.qv[o + j];
-                }
-                ws.fv[o + i] = f;
+            let qv = &inp.qv[o..o + nu];
+            for (i, row) in cv.chunks_exact(nu).enumerate() {
+                ws.fv[o + i] = unit.mass[i] * inp.qa[o + i] + dot(row, qv);
             }
         }
         if let Some(extra) = inp.extra_vehicle_load {
@@ -641,84 +665,72 @@ impl<'a> CoupledSystem<'a> {
             let pr = inp.profile.at(x);
             // Downward irregularity r = −z (z: elevation, up) and its slope.
             let (r, r1) = (-pr.z_m, -pr.slope);
+            ws.r[wi] = (r, v * r1);
             let (k, cw) = (w.stiffness_n_per_m, w.damping_n_s_per_m);
+            let Some((e, xi)) = beam.locate(x) else {
+                // Rigid ground: z₊ = r, ż₊ = v·r′.
+                let known = k * r + cw * v * r1;
+                for &(d, wt) in &w.attach {
+                    ws.fv[d] += wt * known;
+                }
+                continue;
+            };
             let kappa = k + cw * c.a1;
             let gq_v: f64 = w.attach.iter().map(|&(d, wt)| wt * inp.qv[d]).sum();
-            match beam.locate(x) {
-                Some((e, xi)) => {
-                    let sh = Shape::at(xi, beam.element_length(e));
-                    let dofs = beam.element_dofs(e);
-                    let ue_v = dofs.map(|d| d.map_or(0.0, |i| inp.uv[i]));
-                    // z₊ = N·u₊ + r, ż₊ = N·u̇₊ + v·N′·u₊ + v·r′ (with the convective term).
-                    let h: [f64; 4] = std::array::from_fn(|j| kappa * sh.n[j] + cw * v * sh.dn[j]);
-                    let n_uv = dot4(&sh.n, &ue_v);
-                    let beta =
-                        inp.wheel_static_load_n[wi] - cw * gq_v + cw * (n_uv - v * r1) - k * r;
-                    let gamma = k * r + cw * (v * r1 - n_uv);
-                    for &(d, wt) in &w.attach {
-                        ws.fv[d] += wt * gamma;
-                    }
-                    ws.on_index[wi] = ws.on.len();
-                    ws.on.push(OnBeam {
-                        wheel: wi,
-                        elem: e,
-                        n: sh.n,
-                        h,
-                        kappa,
-                        beta,
-                    });
-                }
-                None => {
-                    // Rigid ground: z₊ = r, ż₊ = v·r′.
-                    let known = k * r + cw * v * r1;
-                    for &(d, wt) in &w.attach {
-                        ws.fv[d] += wt * known;
-                    }
-                    ws.r[wi] = (r, v * r1);
-                    continue;
-                }
+            let sh = Shape::at(xi, beam.element_length(e));
+            let (slots, mask) = (self.elem_slots[e], self.elem_mask[e]);
+            let nn: [f64; 4] = std::array::from_fn(|j| sh.n[j] * mask[j]);
+            // z₊ = N·u₊ + r, ż₊ = N·u̇₊ + v·N′·u₊ + v·r′ (with the convective term).
+            let h: [f64; 4] =
+                std::array::from_fn(|j| (kappa * sh.n[j] + cw * v * sh.dn[j]) * mask[j]);
+            let n_uv = dot4(&nn, &slots.map(|i| inp.uv[i]));
+            let beta = inp.wheel_static_load_n[wi] - cw * gq_v + cw * (n_uv - v * r1) - k * r;
+            let gamma = k * r + cw * (v * r1 - n_uv);
+            for &(d, wt) in &w.attach {
+                ws.fv[d] += wt * gamma;
             }
-            ws.r[wi] = (r, v * r1);
+            ws.on_index[wi] = ws.on.len();
+            ws.on.push(OnBeam {
+                wheel: wi,
+                block: 2 * e,
+                slots,
+                n: nn,
+                h,
+                kappa,
+                beta,
+            });
         }
         // q0 = A_v⁻¹·f_v, unit by unit.
         for (unit, inv) in consist.units.iter().zip(&self.unit_inv) {
             let o = unit.dof_offset;
             let nu = unit.mass.len();
-            for i in 0..nu {
-                let mut acc = 0.0;
-                for j in 0..nu {
-                    acc += inv[(i, j)] * ws.fv[o + j];
-                }
-                ws.q_new[o + i] = acc;
+            let fv = &ws.fv[o..o + nu];
+            for (i, row) in inv.chunks_exact(nu).enumerate() {
+                ws.q_new[o + i] = dot(row, fv);
             }
         }
-        // b = f_s + Σ N_w (β_w + κ_w·gᵀq0).
+        // b = f_s + Σ N_w (β_w + κ_w·gᵀq0); a constrained DOF receives an exact zero in the
+        // padding slot.
         for ob in &ws.on {
             let w = &consist.wheels[ob.wheel];
             let gq0: f64 = w.attach.iter().map(|&(d, wt)| wt * ws.q_new[d]).sum();
             let coef = ob.beta + ob.kappa * gq0;
-            for (j, d) in beam.element_dofs(ob.elem).iter().enumerate() {
-                if let Some(i) = d {
-                    ws.b[*i] += coef * ob.n[j];
-                }
+            for (&i, &nj) in ob.slots.iter().zip(&ob.n) {
+                ws.u_new[i] += coef * nj;
             }
         }
         // y = A⁻¹·b.
-        ws.u_new.copy_from_slice(&ws.b);
-        self.a_s
-            .solve_in_place_padded(&mut ws.u_new, &mut ws.scratch);
-        let r = ws.on.len();
-        if r > 0 {
-            self.woodbury(ws, beam);
+        self.a_s.solve_padded(&mut ws.u_new);
+        if !ws.on.is_empty() {
+            self.woodbury(ws);
         }
         // q₊ = q0 + Σ_l ψ_l·(p_l·u₊).
         for ob in &ws.on {
             let w = &consist.wheels[ob.wheel];
-            let ue = beam.gather(ob.elem, &ws.u_new);
-            let pu = dot4(&ob.h, &ue);
+            let pu = dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]));
             let o = consist.units[w.unit].dof_offset;
-            for (i, psi) in self.psi[ob.wheel].iter().enumerate() {
-                ws.q_new[o + i] += psi * pu;
+            for (q, psi) in ws.q_new[o..].iter_mut().zip(&self.psi[ob.wheel]) {
+                *q += psi * pu;
             }
         }
         // Contact forces P = P_static + k·(gᵀq − z) + c·(gᵀq̇ − ż).
@@ -726,8 +738,7 @@ impl<'a> CoupledSystem<'a> {
             let gq: f64 = w.attach.iter().map(|&(d, wt)| wt * ws.q_new[d]).sum();
             ws.forces[wi] = if ws.on_index[wi] != usize::MAX {
                 let ob = &ws.on[ws.on_index[wi]];
-                let ue = beam.gather(ob.elem, &ws.u_new);
-                ob.beta + ob.kappa * gq - dot4(&ob.h, &ue)
+                ob.beta + ob.kappa * gq - dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))
             } else {
                 let (z, zd) = ws.r[wi];
                 let gq_dot: f64 = w
@@ -743,84 +754,62 @@ impl<'a> CoupledSystem<'a> {
     }
 
     /// Applies the Woodbury correction to `ws.u_new` (which holds `y = A⁻¹b` on entry).
-    fn woodbury(&self, ws: &mut Workspace, beam: &crate::fe::BeamMesh) {
+    fn woodbury(&self, ws: &mut Workspace) {
         let r = ws.on.len();
         let nr = self.nr;
-        // Local (receptance-table) DOFs of each on-beam wheel's element.
-        ws.loc.clear();
-        for ob in &ws.on {
-            ws.loc.push(
-                beam.element_dofs(ob.elem)
-                    .map(|d| d.and_then(|g| self.local[g])),
-            );
-        }
-        // Q_ak = R[e_a, e_k]·N_k; η_wk = h_w·Q_wk; π_lk = p_l·Q_lk.
+        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements.
         ws.eta.clear();
         ws.eta.resize(r * r, 0.0);
-        ws.pi.clear();
-        ws.pi.resize(r * r, 0.0);
-        for a in 0..r {
-            let la = ws.loc[a];
-            for k in 0..r {
-                let lk = ws.loc[k];
-                let nk = ws.on[k].n;
-                let mut qv = [0.0; 4];
-                for (i, li) in la.iter().enumerate() {
-                    let Some(li) = li else { continue };
-                    let row = &self.r_table[li * nr..li * nr + nr];
-                    let mut acc = 0.0;
-                    for (j, lj) in lk.iter().enumerate() {
-                        if let Some(lj) = lj {
-                            acc += row[*lj] * nk[j];
-                        }
-                    }
-                    qv[i] = acc;
-                }
-                ws.eta[a * r + k] = dot4(&ws.on[a].h, &qv);
-                ws.pi[a * r + k] = dot4(&ws.on[a].h, &qv);
+        for (a, oa) in ws.on.iter().enumerate() {
+            let rows: [&[f64]; 4] = std::array::from_fn(|i| {
+                let row = (oa.block + i) * nr;
+                &self.r_table[row..row + nr]
+            });
+            for (eta, ok) in ws.eta[a * r..a * r + r].iter_mut().zip(&ws.on) {
+                let q: [f64; 4] = std::array::from_fn(|i| {
+                    let blk: &[f64; 4] = rows[i][ok.block..ok.block + 4].try_into().unwrap();
+                    dot4(blk, &ok.n)
+                });
+                *eta = dot4(&oa.h, &q);
             }
         }
-        // Capacitance and Zᵀy.
-        ws.cap.clear();
-        ws.cap.resize(r * r, 0.0);
-        ws.zy.clear();
-        ws.zy.resize(r, 0.0);
+        // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
+        // of the same unit that are on the beam.
         ws.py.clear();
-        for ob in &ws.on {
-            let ue = beam.gather(ob.elem, &ws.u_new);
-            ws.py.push(dot4(&ob.h, &ue));
-        }
-        for w in 0..r {
-            let ob = ws.on[w];
-            let ue = beam.gather(ob.elem, &ws.u_new);
-            let mut zy = dot4(&ob.h, &ue);
-            for k in 0..r {
-                ws.cap[w * r + k] = ws.eta[w * r + k] + if w == k { 1.0 } else { 0.0 };
-            }
+        ws.py.extend(
+            ws.on
+                .iter()
+                .map(|ob| dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))),
+        );
+        ws.cap.clear();
+        ws.cap.extend_from_slice(&ws.eta);
+        ws.zy.clear();
+        for (w, ob) in ws.on.iter().enumerate() {
+            ws.cap[w * r + w] += 1.0;
+            let mut zy = ws.py[w];
             for &(l, g) in &self.g_same[ob.wheel] {
                 let li = ws.on_index[l];
                 if li == usize::MAX {
                     continue;
                 }
-                zy -= ob.kappa * g * ws.py[li];
-                for k in 0..r {
-                    ws.cap[w * r + k] -= ob.kappa * g * ws.pi[li * r + k];
+                let f = ob.kappa * g;
+                zy -= f * ws.py[li];
+                let (cap, eta) = (&mut ws.cap[w * r..w * r + r], &ws.eta[li * r..li * r + r]);
+                for (cv, ev) in cap.iter_mut().zip(eta) {
+                    *cv -= f * ev;
                 }
             }
-            ws.zy[w] = zy;
+            ws.zy.push(zy);
         }
         lu_solve_in_place(&mut ws.cap, &mut ws.zy, r);
         // u₊ = y − A⁻¹·(U·s).
         ws.corr.fill(0.0);
-        for (k, ob) in ws.on.iter().enumerate() {
-            for (j, d) in beam.element_dofs(ob.elem).iter().enumerate() {
-                if let Some(i) = d {
-                    ws.corr[*i] += ws.zy[k] * ob.n[j];
-                }
+        for (ob, &sk) in ws.on.iter().zip(&ws.zy) {
+            for (&i, &nj) in ob.slots.iter().zip(&ob.n) {
+                ws.corr[i] += sk * nj;
             }
         }
-        self.a_s
-            .solve_in_place_padded(&mut ws.corr, &mut ws.scratch);
+        self.a_s.solve_padded(&mut ws.corr);
         for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
             *u -= c;
         }
@@ -831,22 +820,24 @@ impl<'a> CoupledSystem<'a> {
 struct StepInputs<'a> {
     speed_m_per_s: f64,
     front_x_m: f64,
+    /// Predictors `ũa`, `ũv`, padded for [`FusedPair::mul2`] (zero for a static solve: no
+    /// inertia or damping forces on the structure).
+    ua: &'a [f64],
     uv: &'a [f64],
     qa: &'a [f64],
     qv: &'a [f64],
     wheel_static_load_n: &'a [f64],
     extra_vehicle_load: Option<&'a [f64]>,
     profile: &'a dyn RailProfile,
-    /// `ua`, `uv` padded for [`FusedPair::mul2`]; `None` for a static solve (no inertia or
-    /// damping forces on the structure).
-    padded: Option<(&'a [f64], &'a [f64])>,
 }
 
 /// Scratch memory of the step solve, reused every step.
 struct Workspace {
-    b: Vec<f64>,
-    scratch: Vec<f64>,
+    /// Zeros on each side of the padded structural vectors ([`LdlBand::solve_padded`]).
+    pad: usize,
+    /// `u₊` (and on the way `b`, then `y = A⁻¹·b`), padded.
     u_new: Vec<f64>,
+    /// `A⁻¹·U·s`, padded.
     corr: Vec<f64>,
     fv: Vec<f64>,
     q_new: Vec<f64>,
@@ -854,34 +845,34 @@ struct Workspace {
     on_index: Vec<usize>,
     r: Vec<(f64, f64)>,
     forces: Vec<f64>,
-    loc: Vec<[Option<usize>; 4]>,
     eta: Vec<f64>,
-    pi: Vec<f64>,
     cap: Vec<f64>,
     zy: Vec<f64>,
     py: Vec<f64>,
 }
 
 impl Workspace {
-    fn new(n: usize, nq: usize, nw: usize) -> Self {
+    fn new(n: usize, pad: usize, nq: usize, nw: usize) -> Self {
         Self {
-            b: vec![0.0; n],
-            scratch: Vec::new(),
-            u_new: vec![0.0; n],
-            corr: vec![0.0; n],
+            pad,
+            u_new: vec![0.0; n + 2 * pad],
+            corr: vec![0.0; n + 2 * pad],
             fv: vec![0.0; nq],
             q_new: vec![0.0; nq],
             on: Vec::with_capacity(nw),
             on_index: vec![usize::MAX; nw],
             r: vec![(0.0, 0.0); nw],
             forces: vec![0.0; nw],
-            loc: Vec::with_capacity(nw),
             eta: Vec::new(),
-            pi: Vec::new(),
             cap: Vec::new(),
             zy: Vec::new(),
             py: Vec::new(),
         }
+    }
+
+    /// `u₊` without its padding.
+    fn u(&self) -> &[f64] {
+        &self.u_new[self.pad..self.u_new.len() - self.pad]
     }
 }
 
