@@ -5,6 +5,10 @@
 //! Run: `cargo bench --bench coupled_step` (release profile; single thread). Results are
 //! recorded in docs/performance.md. A speed target belongs here, never in a timed test.
 //!
+//! Besides wall time the benchmark reports the CPU time the thread was actually scheduled
+//! (`/proc/thread-self/schedstat`, Linux), which is what to compare on a shared machine: wall
+//! time there includes the time the thread waited for a core.
+//!
 //! Arguments (after `--`): element lengths to run instead of all three, and `--reps N` for the
 //! number of timed runs per row (default 3, best kept). For an instruction count, which the
 //! other engineers' builds on this shared machine do not disturb, run one row once under
@@ -19,6 +23,12 @@ use spancheck::solver::coupled::CoupledSystem;
 use spancheck::solver::profile::Smooth;
 use spancheck::solver::vehicle::Consist;
 use spancheck::solver::Newmark;
+
+/// Nanoseconds this thread has run on a CPU, if the kernel tells (Linux schedstat).
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
 
 fn main() {
     let mut lengths = Vec::new();
@@ -52,7 +62,7 @@ fn main() {
         gamma: 0.5,
     };
     println!(
-        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12} {:>20}",
+        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12} {:>12} {:>20}",
         "elem [m]",
         "n_s",
         "n_v",
@@ -61,6 +71,7 @@ fn main() {
         "run [s]",
         "µs/step",
         "steps/s",
+        "cpu µs/step",
         "peak w [m]"
     );
     for h in lengths {
@@ -73,18 +84,22 @@ fn main() {
         let setup = t0.elapsed();
         // Best of several runs, to damp noise from the other core.
         let mut best = f64::INFINITY;
+        let mut best_cpu = f64::INFINITY;
         let mut steps = 0;
         let mut peak = 0.0;
         for _ in 0..reps {
-            let t = Instant::now();
+            let (t, cpu) = (Instant::now(), thread_cpu_ns());
             let r = sys.run(44.0, &Smooth).expect("run");
             best = best.min(t.elapsed().as_secs_f64());
+            if let (Some(a), Some(b)) = (cpu, thread_cpu_ns()) {
+                best_cpu = best_cpu.min((b - a) as f64 * 1e-9);
+            }
             steps = r.stats.steps;
             peak = r.max_midspan_displacement_m();
         }
         let (ns, nv) = sys.dofs();
         println!(
-            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>20.13e}",
+            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>12.2} {:>20.13e}",
             h,
             ns,
             nv,
@@ -93,6 +108,7 @@ fn main() {
             best,
             best / steps as f64 * 1e6,
             steps as f64 / best,
+            best_cpu / steps as f64 * 1e6,
             peak
         );
     }

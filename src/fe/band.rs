@@ -270,30 +270,25 @@ impl Runs {
     }
 }
 
-/// `Σ a[k]·x[k]` in two interleaved partial sums (the two lanes of one SSE2/NEON register);
-/// the order is fixed, so the result is reproducible. Inlined into kernels whose lengths are
-/// compile-time constants, it unrolls completely.
+/// `Σ a[k]·x[k]` in four interleaved partial sums, lane `k mod 4` (one AVX register, or two
+/// SSE2/NEON registers), reduced as `(s0 + s2) + (s1 + s3)`. The order is fixed, so the result
+/// is reproducible and the same with any instruction set. Inlined into kernels whose lengths
+/// are compile-time constants, it unrolls completely; the lanes start at −0.0, the exact
+/// identity of addition, so no addition is wasted on them.
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], x: &[f64]) -> f64 {
-    let n = a.len();
-    let x = &x[..n];
-    match n {
-        0 => 0.0,
-        1 => a[0] * x[0],
-        _ => {
-            let (mut s0, mut s1) = (a[0] * x[0], a[1] * x[1]);
-            let mut k = 2;
-            while k + 1 < n {
-                s0 += a[k] * x[k];
-                s1 += a[k + 1] * x[k + 1];
-                k += 2;
-            }
-            if k < n {
-                s0 += a[k] * x[k];
-            }
-            s0 + s1
+    let x = &x[..a.len()];
+    let mut s = [-0.0_f64; 4];
+    for (p, q) in a.chunks_exact(4).zip(x.chunks_exact(4)) {
+        for l in 0..4 {
+            s[l] += p[l] * q[l];
         }
     }
+    let tail = a.len() / 4 * 4;
+    for (l, (p, q)) in a[tail..].iter().zip(&x[tail..]).enumerate() {
+        s[l] += p * q;
+    }
+    (s[0] + s[2]) + (s[1] + s[3])
 }
 
 /// Forward sweep `y_i = b_i − Σ_{k=1..W} L[i][i−k]·y_{i−k}` over the rows of one run: `xs`
@@ -408,6 +403,7 @@ impl LdlBand {
     /// `b` at offset `padding()` and zeros around it, and on return holds `x` there; the
     /// padding stays zero (for finite `x`). `O(n·b)` with no allocation: every row reads a
     /// fixed-length window of stored values, with no branches inside a run of rows.
+    #[inline(always)]
     pub fn solve_padded(&self, xp: &mut [f64]) {
         self.solve_padded_from(xp, 0);
     }
@@ -415,6 +411,7 @@ impl LdlBand {
     /// [`LdlBand::solve_padded`] for a right-hand side that is zero before row
     /// `first_nonzero`: the forward sweep starts there (the rows before would only compute
     /// zeros), the result is the same bit for bit.
+    #[inline(always)]
     fn solve_padded_from(&self, xp: &mut [f64], first_nonzero: usize) {
         let (n, bw) = (self.n, self.bw);
         assert_eq!(xp.len(), n + 2 * bw, "padded vector length");
@@ -624,6 +621,7 @@ fn mul2_run<const N: usize>(a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mu
     }
 }
 
+#[inline(always)]
 fn mul2_run_dyn(m: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
     assert!(a.len() == out.len() * m && x.len() == out.len() + m - 1 && y.len() == x.len());
     for (j, ((ca, cb), o)) in a
@@ -690,6 +688,7 @@ impl FusedPair {
 
     /// `out = A·x + B·y`, with `x_pad`, `y_pad` of length `n + 2b` holding `x`, `y` at
     /// offset `b` and zeros in the padding.
+    #[inline(always)]
     pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
         let bw = self.bw;
         assert!(

@@ -20,6 +20,7 @@ pub struct Shape {
 impl Shape {
     /// Shape functions at local coordinate `xi = (x − x₁)/l ∈ [0, 1]` of an element of length `l`.
     #[must_use]
+    #[inline]
     pub fn at(xi: f64, l: f64) -> Self {
         let x2 = xi * xi;
         let x3 = x2 * xi;

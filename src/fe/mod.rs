@@ -56,6 +56,7 @@ impl BeamMesh {
     /// The element containing `x` and the local coordinate `ξ ∈ [0, 1]`, or `None` outside
     /// the beam.
     #[must_use]
+    #[inline]
     pub fn locate(&self, x: f64) -> Option<(usize, f64)> {
         let (x0, x1) = self.extent();
         if !(x >= x0 && x <= x1) {

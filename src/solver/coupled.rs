@@ -424,6 +424,40 @@ impl<'a> CoupledSystem<'a> {
     /// # Errors
     /// [`Error::Usage`] for a non-positive speed, [`Error::Diverged`] on unbounded growth.
     pub fn run(&self, speed_m_per_s: f64, profile: &dyn RailProfile) -> Result<CoupledResponse> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked on the line above.
+            return unsafe { self.run_avx2(speed_m_per_s, profile) };
+        }
+        self.run_portable(speed_m_per_s, profile)
+    }
+
+    /// [`CoupledSystem::run`] compiled for AVX2: the time loop and every kernel it inlines use
+    /// 4-wide registers. The floating-point operations and their order are those of
+    /// [`CoupledSystem::run_portable`] (Rust neither fuses multiply–adds nor reassociates
+    /// unless asked to, and the kernels fix their summation order), so the results are the
+    /// same bit for bit on any x86-64 machine; `avx2_run_equals_portable_run` checks it.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(
+        &self,
+        speed_m_per_s: f64,
+        profile: &dyn RailProfile,
+    ) -> Result<CoupledResponse> {
+        self.run_portable(speed_m_per_s, profile)
+    }
+
+    /// The time loop of [`CoupledSystem::run`], for any CPU. Always inlined, so that
+    /// [`CoupledSystem::run_avx2`] compiles its own copy.
+    #[inline(always)]
+    fn run_portable(
+        &self,
+        speed_m_per_s: f64,
+        profile: &dyn RailProfile,
+    ) -> Result<CoupledResponse> {
         if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
             return Err(Error::Usage(format!(
                 "speed must be a positive number of m/s, got {speed_m_per_s}"
@@ -514,16 +548,10 @@ impl<'a> CoupledSystem<'a> {
         }
         record(&mut units, &q, &qdd);
 
+        // Predictors of the first step (the structure starts at rest, so its stay zero).
+        predict(&c, &q, &qd, &qdd, &mut qa, &mut qv);
         for step in 1..=steps {
             let t = step as f64 * dt;
-            for i in 0..n {
-                ua[pad + i] = c.a0 * u[i] + c.a2 * ud[i] + c.a3 * udd[i];
-                uv[pad + i] = c.a1 * u[i] + c.a4 * ud[i] + c.a5 * udd[i];
-            }
-            for i in 0..nq {
-                qa[i] = c.a0 * q[i] + c.a2 * qd[i] + c.a3 * qdd[i];
-                qv[i] = c.a1 * q[i] + c.a4 * qd[i] + c.a5 * qdd[i];
-            }
             self.solve_step(
                 &mut ws,
                 StepInputs {
@@ -538,20 +566,23 @@ impl<'a> CoupledSystem<'a> {
                     profile,
                 },
             );
-            for i in 0..n {
-                let un = ws.u_new[ws.pad + i];
-                let a_new = c.a0 * (un - u[i]) - c.a2 * ud[i] - c.a3 * udd[i];
-                ud[i] += dt * ((1.0 - gamma) * udd[i] + gamma * a_new);
-                udd[i] = a_new;
-                u[i] = un;
-            }
-            for i in 0..nq {
-                let qn = ws.q_new[i];
-                let a_new = c.a0 * (qn - q[i]) - c.a2 * qd[i] - c.a3 * qdd[i];
-                qd[i] += dt * ((1.0 - gamma) * qdd[i] + gamma * a_new);
-                qdd[i] = a_new;
-                q[i] = qn;
-            }
+            let (u_new, interior) = (&ws.u_new, pad..pad + n);
+            advance(
+                &c,
+                dt,
+                gamma,
+                &u_new[interior.clone()],
+                [&mut u, &mut ud, &mut udd],
+                [&mut ua[interior.clone()], &mut uv[interior]],
+            );
+            advance(
+                &c,
+                dt,
+                gamma,
+                &ws.q_new,
+                [&mut q, &mut qd, &mut qdd],
+                [&mut qa, &mut qv],
+            );
             let d = deck_probe.value(&u);
             let within = |x: f64| x.abs() <= 1.0; // false for NaN as well
             let bad_q = q.iter().position(|&x| !within(x));
@@ -634,6 +665,7 @@ impl<'a> CoupledSystem<'a> {
 
     /// Solves one step's coupled system; leaves `u₊`, `q₊` in the workspace and returns the
     /// contact force of every wheel.
+    #[inline(always)]
     fn solve_step(&self, ws: &mut Workspace, inp: StepInputs<'_>) {
         let s = self.structure;
         let consist = self.consist;
@@ -754,6 +786,7 @@ impl<'a> CoupledSystem<'a> {
     }
 
     /// Applies the Woodbury correction to `ws.u_new` (which holds `y = A⁻¹b` on entry).
+    #[inline(always)]
     fn woodbury(&self, ws: &mut Workspace) {
         let r = ws.on.len();
         let nr = self.nr;
@@ -813,6 +846,49 @@ impl<'a> CoupledSystem<'a> {
         for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
             *u -= c;
         }
+    }
+}
+
+/// Newmark predictors `ũa = a0·x + a2·ẋ + a3·ẍ`, `ũv = a1·x + a4·ẋ + a5·ẍ`: the old state
+/// enters the step's right-hand side only as `M·ũa + C·ũv`.
+#[inline(always)]
+fn predict(
+    c: &NewmarkCoefficients,
+    x: &[f64],
+    xd: &[f64],
+    xdd: &[f64],
+    pa: &mut [f64],
+    pv: &mut [f64],
+) {
+    for ((((a, v), &x), &xd), &xdd) in pa.iter_mut().zip(pv).zip(x).zip(xd).zip(xdd) {
+        *a = c.a0 * x + c.a2 * xd + c.a3 * xdd;
+        *v = c.a1 * x + c.a4 * xd + c.a5 * xdd;
+    }
+}
+
+/// The Newmark update of one block of DOFs from its new displacements `x_new`
+/// (`ẍ₊ = a0·(x₊ − x) − a2·ẋ − a3·ẍ`, `ẋ₊ = ẋ + dt·((1 − γ)·ẍ + γ·ẍ₊)`), fused with
+/// [`predict`] for the next step: one pass over the state instead of two.
+#[inline(always)]
+fn advance(
+    c: &NewmarkCoefficients,
+    dt: f64,
+    gamma: f64,
+    x_new: &[f64],
+    [x, xd, xdd]: [&mut [f64]; 3],
+    [pa, pv]: [&mut [f64]; 2],
+) {
+    let n = x_new.len();
+    assert!([x.len(), xd.len(), xdd.len(), pa.len(), pv.len()] == [n; 5]);
+    for i in 0..n {
+        let xn = x_new[i];
+        let a_new = c.a0 * (xn - x[i]) - c.a2 * xd[i] - c.a3 * xdd[i];
+        let v_new = xd[i] + dt * ((1.0 - gamma) * xdd[i] + gamma * a_new);
+        x[i] = xn;
+        xd[i] = v_new;
+        xdd[i] = a_new;
+        pa[i] = c.a0 * xn + c.a2 * v_new + c.a3 * a_new;
+        pv[i] = c.a1 * xn + c.a4 * v_new + c.a5 * a_new;
     }
 }
 
@@ -891,6 +967,7 @@ impl Probe {
         }
     }
 
+    #[inline(always)]
     fn value(&self, u: &[f64]) -> f64 {
         let ue = self.dofs.map(|d| d.map_or(0.0, |i| u[i]));
         dot4(&self.n, &ue)
@@ -899,6 +976,7 @@ impl Probe {
 
 /// Solves the dense `r × r` system `A·x = b` in place by LU with partial pivoting
 /// (`b` becomes `x`). `r` is the number of wheels on the modelled track (≤ a few dozen).
+#[inline(always)]
 fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize) {
     for k in 0..r {
         let mut p = k;
@@ -933,5 +1011,46 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize) {
             s -= a[k * r + j] * b[j];
         }
         b[k] = s / a[k * r + k];
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+
+    /// The AVX2 copy of the time loop must give the portable loop's results bit for bit, or
+    /// results would depend on the machine that ran them.
+    #[test]
+    fn avx2_run_equals_portable_run() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
+        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
+        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
+        bridge.element_length_m = 1.0;
+        let track = inv.track("R2").unwrap();
+        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
+        let consist = Consist::coaches(&inv.trains[0], &inv.vehicles);
+        let newmark = Newmark {
+            dt_s: 1e-3,
+            beta: 0.25,
+            gamma: 0.5,
+        };
+        let sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
+        let (x0, x1) = s.running_beam().extent();
+        let cfg = IrregularityConfig {
+            fra_class: 6,
+            seed: 7,
+            ..IrregularityConfig::default()
+        };
+        let profile = generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap();
+        let profile = crate::simulate::windowed(&s, &profile);
+        let portable = sys.run_portable(80.0, &profile).unwrap();
+        // SAFETY: AVX2 support was checked above.
+        let avx2 = unsafe { sys.run_avx2(80.0, &profile) }.unwrap();
+        // Debug prints every f64 exactly (and tells −0.0 from 0.0): a bitwise comparison.
+        assert_eq!(format!("{portable:?}"), format!("{avx2:?}"));
     }
 }
