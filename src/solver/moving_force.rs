@@ -87,7 +87,10 @@ pub fn run(
         a.copy_from_slice(&f);
         mf.solve_in_place(&mut a);
     }
-    let mut rhs = vec![0.0; n];
+    // The right-hand side lives in a padded vector so the solve needs no copy (see
+    // `LdlBand::solve_padded`).
+    let pad = k_eff.padding();
+    let mut rhs_pad = vec![0.0; n + 2 * pad];
     let mut tmp = vec![0.0; n];
     let mut disp = Vec::with_capacity(steps + 1);
     let mut acc = Vec::with_capacity(steps + 1);
@@ -96,16 +99,18 @@ pub fn run(
     for step in 1..=steps {
         let t = step as f64 * dt;
         axle_loads(structure, axles, front0 + speed_m_per_s * t, &mut f);
+        let rhs = &mut rhs_pad[pad..pad + n];
         rhs.copy_from_slice(&f);
         for i in 0..n {
             tmp[i] = c.a0 * u[i] + c.a2 * v[i] + c.a3 * a[i];
         }
-        structure.mass.mul_vec_add(1.0, &tmp, &mut rhs);
+        structure.mass.mul_vec_add(1.0, &tmp, rhs);
         for i in 0..n {
             tmp[i] = c.a1 * u[i] + c.a4 * v[i] + c.a5 * a[i];
         }
-        structure.damping.mul_vec_add(1.0, &tmp, &mut rhs);
-        k_eff.solve_in_place(&mut rhs);
+        structure.damping.mul_vec_add(1.0, &tmp, rhs);
+        k_eff.solve_padded(&mut rhs_pad);
+        let rhs = &rhs_pad[pad..pad + n];
         for i in 0..n {
             let a_new = c.a0 * (rhs[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
             v[i] += dt * ((1.0 - newmark.gamma) * a[i] + newmark.gamma * a_new);
