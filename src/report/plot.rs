@@ -304,7 +304,9 @@ impl Chart {
                         pts.iter().copied(),
                         colour.stroke_width(2),
                     ))?;
-                    if c.style == Style::LineDots {
+                    // Dots mark the swept speeds; on a dense sweep they would only thicken the
+                    // line and hide the curves beneath.
+                    if c.style == Style::LineDots && pts.len() <= 40 {
                         chart
                             .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
                     }
