@@ -152,7 +152,11 @@ impl Manifest {
                     "{}: SHA-256 is {h}, the results record {}",
                     f.path, f.sha256
                 )),
-                Err(e) => Some(format!("{}: {e}", f.path)),
+                Err(e) => Some(format!(
+                    "{}: cannot be read ({e}); relative paths are relative to the directory \
+                     assess ran in",
+                    f.path
+                )),
             })
             .collect()
     }
