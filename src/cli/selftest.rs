@@ -1,13 +1,13 @@
 //! `spancheck selftest`: runs the verification catalogue, prints its table, optionally writes
 //! the Markdown manual.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
 
 use spancheck::model::inventory;
-use spancheck::verification::{self, sensitivity, Inputs};
+use spancheck::verification::{self, seed_study, sensitivity, Inputs};
 use spancheck::Error;
 
 use super::output::write_atomically;
@@ -30,11 +30,20 @@ pub(super) struct SelftestArgs {
     /// headline results. Prints the Markdown, or writes it to --report.
     #[arg(long)]
     sensitivity: bool,
+    /// Instead of the catalogue, write docs/seed-study.md from the results.json of `assess`
+    /// on the seed inventory (runs nothing): the seed study compared point by point with the
+    /// paper. Needs --report; the figures go to the directory named like the report without
+    /// its extension (docs/seed-study/).
+    #[arg(long, value_name = "RESULTS.json", conflicts_with = "sensitivity")]
+    seed_study: Option<PathBuf>,
 }
 
 pub(super) fn run(a: &SelftestArgs) -> anyhow::Result<u8> {
     if a.sensitivity {
         return run_sensitivity(a);
+    }
+    if let Some(results) = &a.seed_study {
+        return run_seed_study(a, results);
     }
     let start = Instant::now();
     let inv = inventory::load(&a.inventory)?;
@@ -86,5 +95,69 @@ fn run_sensitivity(a: &SelftestArgs) -> anyhow::Result<u8> {
         "sensitivity: {:.1} min",
         start.elapsed().as_secs_f64() / 60.0
     );
+    Ok(EXIT_OK)
+}
+
+fn run_seed_study(a: &SelftestArgs, results_path: &Path) -> anyhow::Result<u8> {
+    let Some(report) = &a.report else {
+        return Err(Error::Usage(
+            "--seed-study needs --report FILE.md (the figures go beside it)".into(),
+        )
+        .into());
+    };
+    let text = std::fs::read_to_string(results_path).map_err(|source| Error::Io {
+        action: "read",
+        path: results_path.to_path_buf(),
+        source,
+    })?;
+    let results: spancheck::assess::AssessResults = serde_json::from_str(&text).map_err(|e| {
+        Error::Usage(format!(
+            "{}: not a spancheck results file (schema {}): {e}",
+            results_path.display(),
+            spancheck::assess::SCHEMA_VERSION
+        ))
+    })?;
+    // The section properties and coach geometry come from the inventory: it must be the one
+    // the results were computed from.
+    if let Some(m) = &results.manifest {
+        let sha = spancheck::manifest::sha256_file(&a.inventory)?;
+        if sha != m.inventory.sha256 {
+            return Err(Error::Usage(format!(
+                "{}: the results were computed from an inventory with SHA-256 {} ({}), not \
+                 from {} (SHA-256 {sha})",
+                results_path.display(),
+                m.inventory.sha256,
+                m.inventory.path,
+                a.inventory.display()
+            ))
+            .into());
+        }
+    }
+    let inv = inventory::load(&a.inventory)?;
+    let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
+    let fig_dir = report.with_extension("");
+    let fig_name = fig_dir
+        .file_name()
+        .map_or_else(|| "figures".into(), |n| n.to_string_lossy().into_owned());
+    let study = seed_study::generate(&results, &inv, &codes, &fig_name)?;
+    std::fs::create_dir_all(&fig_dir).map_err(|source| Error::Io {
+        action: "create",
+        path: fig_dir.clone(),
+        source,
+    })?;
+    for (name, svg) in &study.figures {
+        write_atomically(&fig_dir.join(name), |w| {
+            std::io::Write::write_all(w, svg.as_bytes())
+        })?;
+    }
+    write_atomically(report, |w| {
+        std::io::Write::write_all(w, study.markdown.as_bytes())
+    })?;
+    emit(&format!(
+        "seed study: {} and {} figures in {}\n",
+        report.display(),
+        study.figures.len(),
+        fig_dir.display()
+    ))?;
     Ok(EXIT_OK)
 }

@@ -20,7 +20,9 @@
 //! formatting). Nothing here prints.
 //!
 //! [`sensitivity`] is the separate, slower study of how much the inputs the seed paper leaves
-//! open move the headline results (`docs/sensitivity.md`).
+//! open move the headline results (`docs/sensitivity.md`). [`seed_study`] compares the results
+//! of the full seed study (`assess` on `bridges/indian-railways.toml`) point by point with the
+//! paper (`docs/seed-study.md`); it reads a `results.json` and runs nothing.
 //!
 //! ```no_run
 //! use spancheck::verification::{self, Inputs};
@@ -37,6 +39,7 @@ mod beam;
 mod interaction;
 mod render;
 mod rules;
+pub mod seed_study;
 pub mod sensitivity;
 mod signal;
 

@@ -12,6 +12,7 @@ mod fe_matrices;
 mod inventory_errors;
 mod moving_force_limits;
 mod report;
+mod seed_study;
 mod selftest;
 mod shard;
 mod signal;
