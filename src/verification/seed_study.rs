@@ -1316,29 +1316,38 @@ pub fn generate(
             .fold(f64::NAN, nan_max)
     };
     let pc = |x: f64| opt(Some(x), |v| format!("{:.1} %", 100.0 * v));
-    let bridge_small = worst(0) < 0.05 && worst(1) < 0.05;
+    let names = [
+        "the maximum displacement",
+        "the impact factor",
+        "the filtered deck acceleration",
+        "VLz",
+    ];
+    let (small, large): (Vec<usize>, Vec<usize>) = [0usize, 1, 2, 3]
+        .into_iter()
+        .partition(|&k| worst(k) < 0.05);
+    let list = |ks: &[usize]| ks.iter().map(|&k| names[k]).collect::<Vec<_>>().join(", ");
     let wz_small = worst(4) < 0.05;
     let _ = writeln!(
         w,
         "\nOver all spans the track class moves the maximum displacement by at most {}, the \
          impact factor by {}, VLz by {}, the EN 1990 filtered deck acceleration by {} and Wz by \
-         {}. The paper's \"no considerable effect\" on the bridge response {} for displacement \
-         and impact factor{}. Its finding that ride comfort improves from R1 to R6 {}.\n",
+         {}. Taking 5 % as considerable, the paper's \"no considerable effect\" on the bridge \
+         response holds for {} and not for {}. Its finding that ride comfort improves from R1 \
+         to R6 {}.\n",
         pc(worst(0)),
         pc(worst(1)),
         pc(worst(3)),
         pc(worst(2)),
         pc(worst(4)),
-        if bridge_small {
-            "holds"
+        if small.is_empty() {
+            "none".to_string()
         } else {
-            "does not hold"
+            list(&small)
         },
-        if worst(2) >= 0.05 {
-            ", not for the filtered deck acceleration, which carries the higher frequencies the \
-             track filters"
+        if large.is_empty() {
+            "none".to_string()
         } else {
-            ""
+            list(&large)
         },
         if wz_small {
             "is not reproduced: the maximum Wz hardly changes with the track class (§7 gives the \
