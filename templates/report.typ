@@ -119,6 +119,11 @@
   #verdict-table(b.at_proposed, "Note")
   == Worst case of each rule over the swept range
   #verdict-table(b.worst, "Where")
+  #if b.not_applicable.len() > 0 [
+    == Rules not applicable to this bridge
+    #text(fill: muted)[Not applicable at any swept speed, so not in the tables above:]
+    #items(b.not_applicable)
+  ]
   == Figures
   #for f in b.figures [
     #figure(image(f.file, width: 100%), caption: f.caption)

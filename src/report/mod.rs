@@ -177,8 +177,11 @@ pub struct BridgeSection {
     pub problems: Vec<Item>,
     /// Verdicts at the proposed speed.
     pub at_proposed: Vec<VerdictRow>,
-    /// Worst verdict of each rule over the swept range.
+    /// Worst verdict of each rule over the swept range (applicable rules only).
     pub worst: Vec<VerdictRow>,
+    /// Rules that applied at no swept speed, with the reason (one line each, instead of rows
+    /// of dashes in the tables).
+    pub not_applicable: Vec<Item>,
     /// Figures in report order.
     pub figures: Vec<Figure>,
 }
@@ -734,7 +737,20 @@ fn bridge_section(inp: &Inputs<'_>, b: &BridgeResult, anchor: String) -> Result<
         })
         .collect();
     worst.sort_by_key(|(o, r)| (status_order(&r.status), *o));
-    let worst = worst.into_iter().map(|(_, r)| r).collect();
+    // A rule not applicable anywhere in the range is listed once, with its reason; the tables
+    // keep the rules that were checked.
+    let (worst, never): (Vec<VerdictRow>, Vec<VerdictRow>) = worst
+        .into_iter()
+        .map(|(_, r)| r)
+        .partition(|r| r.status != "n/a");
+    at_proposed.retain(|v| !never.iter().any(|n| n.rule_id == v.rule_id));
+    let not_applicable = never
+        .into_iter()
+        .map(|r| Item {
+            label: r.rule_id,
+            value: r.note,
+        })
+        .collect();
 
     let figures = figures(inp, b, &anchor)?;
     Ok(BridgeSection {
@@ -751,6 +767,7 @@ fn bridge_section(inp: &Inputs<'_>, b: &BridgeResult, anchor: String) -> Result<
         problems,
         at_proposed,
         worst,
+        not_applicable,
         figures,
     })
 }
