@@ -180,27 +180,7 @@ fn daf_maximum_near_golden_alpha() {
     let b = beam();
     let st = b.midspan_static_deflection_central_load_m(P);
     let f = |a: f64| daf(&b, a, 50) / st;
-    let g = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (0.55, 0.70);
-    let mut c = hi - g * (hi - lo);
-    let mut d = lo + g * (hi - lo);
-    let (mut fc, mut fd) = (f(c), f(d));
-    while hi - lo > 1e-4 {
-        if fc > fd {
-            hi = d;
-            d = c;
-            fd = fc;
-            c = hi - g * (hi - lo);
-            fc = f(c);
-        } else {
-            lo = c;
-            c = d;
-            fc = fd;
-            d = lo + g * (hi - lo);
-            fd = f(d);
-        }
-    }
-    let a_max = 0.5 * (lo + hi);
+    let (a_max, _) = spancheck::numeric::golden_max(&f, 0.55, 0.70, 1e-4);
     assert!((a_max - 0.618).abs() < 5e-3, "{a_max}");
     assert!((f(a_max) - 1.7317).abs() <= 1e-4, "{}", f(a_max));
 }
