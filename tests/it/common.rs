@@ -103,3 +103,24 @@ pub fn assert_case(id: &str) -> Vec<spancheck::verification::Row> {
     assert!(failed.is_empty(), "{}", failed.join("\n"));
     rows
 }
+
+/// A copy of `codes/` in a temporary directory with one limit made wrong: the RDSO CDA
+/// coefficient 8.0 becomes 9.0, so that table's golden examples fail and the others hold.
+pub fn codes_with_wrong_rdso_limit() -> tempfile::TempDir {
+    let tmp = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(repo("codes")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            std::fs::copy(&p, tmp.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let rdso = tmp.path().join("rdso-bridge-rules-2008.toml");
+    let text = std::fs::read_to_string(&rdso).unwrap();
+    let edited = text.replace(
+        "limit = \"min(0.15 + 8.0/(6.0 + L_m), 1.0)\"",
+        "limit = \"min(0.15 + 9.0/(6.0 + L_m), 1.0)\"",
+    );
+    assert_ne!(text, edited, "the RDSO formula moved; update this helper");
+    std::fs::write(&rdso, edited).unwrap();
+    tmp
+}

@@ -141,21 +141,7 @@ fn binary_prints_the_table_writes_the_same_report_and_exits_0() {
 fn a_failing_check_exits_1_and_is_named() {
     // A copy of the tables with one golden example made wrong: the catalogue's GOLDEN row for
     // that table fails, the others still pass.
-    let tmp = tempfile::tempdir().unwrap();
-    for entry in std::fs::read_dir(repo("codes")).unwrap() {
-        let p = entry.unwrap().path();
-        if p.extension().is_some_and(|e| e == "toml") {
-            std::fs::copy(&p, tmp.path().join(p.file_name().unwrap())).unwrap();
-        }
-    }
-    let rdso = tmp.path().join("rdso-bridge-rules-2008.toml");
-    let text = std::fs::read_to_string(&rdso).unwrap();
-    let edited = text.replace(
-        "limit = \"min(0.15 + 8.0/(6.0 + L_m), 1.0)\"",
-        "limit = \"min(0.15 + 9.0/(6.0 + L_m), 1.0)\"",
-    );
-    assert_ne!(text, edited, "the RDSO formula moved; update this test");
-    std::fs::write(&rdso, edited).unwrap();
+    let tmp = crate::common::codes_with_wrong_rdso_limit();
     let (code, out, err) = spancheck(&["selftest", "--codes", tmp.path().to_str().unwrap()]);
     assert_eq!(code, 1, "{out}\n{err}");
     assert!(out.contains("failed: GOLDEN/RDSO\n"), "{out}");

@@ -27,21 +27,7 @@ fn shipped_tables_check_clean() {
 
 #[test]
 fn edited_limit_fails_its_golden_examples() {
-    let tmp = tempfile::tempdir().unwrap();
-    for entry in std::fs::read_dir("codes").unwrap() {
-        let p = entry.unwrap().path();
-        if p.extension().is_some_and(|e| e == "toml") {
-            std::fs::copy(&p, tmp.path().join(p.file_name().unwrap())).unwrap();
-        }
-    }
-    let rdso = tmp.path().join("rdso-bridge-rules-2008.toml");
-    let text = std::fs::read_to_string(&rdso).unwrap();
-    let edited = text.replace(
-        "limit = \"min(0.15 + 8.0/(6.0 + L_m), 1.0)\"",
-        "limit = \"min(0.15 + 9.0/(6.0 + L_m), 1.0)\"",
-    );
-    assert_ne!(text, edited, "the RDSO formula moved; update this test");
-    std::fs::write(&rdso, edited).unwrap();
+    let tmp = crate::common::codes_with_wrong_rdso_limit();
 
     let report = check_dir(tmp.path()).unwrap();
     assert_eq!(report.exit_code(), 1);
