@@ -211,9 +211,12 @@ pub struct LdlBand {
     n: usize,
     bw: usize,
     d: Vec<f64>,
-    /// Forward sweep: per row `i` of a run of width `W`, `L[i][i−W] … L[i][i−1]`.
+    /// `1/D`, for the diagonal step folded into the forward sweep.
+    dinv: Vec<f64>,
+    /// Forward sweep, by columns: per column `i` of a run of width `W`,
+    /// `−L[i+1][i] … −L[i+W][i]`.
     fwd: Runs,
-    /// Backward sweep: per column `i` of a run of width `W`, `L[i+1][i] … L[i+W][i]`.
+    /// Backward sweep, by rows: per row `i` of a run of width `W`, `−L[i][i−1] … −L[i][i−W]`.
     bwd: Runs,
 }
 
@@ -281,57 +284,109 @@ pub(crate) fn dot(a: &[f64], x: &[f64]) -> f64 {
     let mut s = [-0.0_f64; 4];
     for (p, q) in a.chunks_exact(4).zip(x.chunks_exact(4)) {
         for l in 0..4 {
-            s[l] += p[l] * q[l];
+            s[l] = p[l].mul_add(q[l], s[l]);
         }
     }
     let tail = a.len() / 4 * 4;
     for (l, (p, q)) in a[tail..].iter().zip(&x[tail..]).enumerate() {
-        s[l] += p * q;
+        s[l] = p.mul_add(*q, s[l]);
     }
     (s[0] + s[2]) + (s[1] + s[3])
 }
 
-/// Forward sweep `y_i = b_i − Σ_{k=1..W} L[i][i−k]·y_{i−k}` over the rows of one run: `xs`
-/// holds the `W` values before the run, then the run's right-hand side, which becomes `y`.
-/// The nearest term, which waits for the row before, is subtracted last, so that the other
-/// `W − 1` overlap that wait.
+/// Forward sweep and diagonal over the columns of one run of width `W` ≤ 8: for each row
+/// `j`, `y_j` is final once the columns before it have been applied, is written out as
+/// `y_j/D_j`, and is then applied to the `W` rows below it, `b_{j+k} −= L[j+k][j]·y_j`.
+/// `xs` holds the run's rows and the `W` after them; `coef` holds `−L[j+1+k][j]` per column.
 ///
-/// The previous row's result is carried in a register (`near`): read back from memory it
-/// would add a store-to-load forwarding delay to the chain, which sets the speed of the sweep.
+/// The pending values of the next `W` rows live in registers (`near`, `p`), so the only
+/// chain from row to row is one fused multiply–add, the one that finishes the next row; the
+/// other `W − 1` updates overlap it. Each row receives its updates in ascending column order,
+/// each rounded once (`mul_add`), so the result does not depend on the instruction set or on
+/// how the rows are grouped into runs. The pending rows after the run are written back for
+/// the next run to pick up.
 #[inline(always)]
-fn forward<const W: usize>(coef: &[f64], xs: &mut [f64]) {
-    forward_dyn(W, coef, xs);
+fn forward_cols<const W: usize>(coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
+    let m = dinv.len();
+    assert!((1..=8).contains(&W) && coef.len() == m * W && xs.len() == m + W);
+    let mut near = xs[0];
+    let mut p = [0.0_f64; 8];
+    p[..W - 1].copy_from_slice(&xs[1..W]);
+    for (j, c) in coef.chunks_exact(W).enumerate() {
+        let y = near;
+        xs[j] = y * dinv[j];
+        let fresh = xs[j + W];
+        let q: [f64; 8] = std::array::from_fn(|k| {
+            if k >= W {
+                0.0
+            } else {
+                c[k].mul_add(y, if k + 1 < W { p[k] } else { fresh })
+            }
+        });
+        near = q[0];
+        p[..W - 1].copy_from_slice(&q[1..W]);
+    }
+    xs[m] = near;
+    xs[m + 1..m + W].copy_from_slice(&p[..W - 1]);
 }
 
-#[inline(always)]
-fn forward_dyn(w: usize, coef: &[f64], xs: &mut [f64]) {
-    assert_eq!(xs.len(), coef.len() / w + w);
-    let mut near = xs[w - 1];
+/// [`forward_cols`] for any width, with the pending rows in memory: the same operations in
+/// the same order, so the same bits (used for band widths above 8).
+fn forward_cols_dyn(w: usize, coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
+    let m = dinv.len();
+    assert!(coef.len() == m * w && xs.len() == m + w);
     for (j, c) in coef.chunks_exact(w).enumerate() {
-        let far = dot(&c[..w - 1], &xs[j..j + w - 1]);
-        near = (xs[j + w] - far) - c[w - 1] * near;
-        xs[j + w] = near;
+        let y = xs[j];
+        xs[j] = y * dinv[j];
+        for (k, &ck) in c.iter().enumerate() {
+            xs[j + 1 + k] = ck.mul_add(y, xs[j + 1 + k]);
+        }
     }
 }
 
-/// Diagonal and backward sweep `x_i = y_i/D_i − Σ_{k=1..W} L[i+k][i]·x_{i+k}` over the
-/// columns of one run, last first: `xs` holds the run's `y`, which becomes `x`, then the `W`
-/// values after the run.
-#[inline(always)]
-fn backward<const W: usize>(coef: &[f64], d: &[f64], xs: &mut [f64]) {
-    backward_dyn(W, coef, d, xs);
+/// [`backward_rows`] for any width, with the pending rows in memory.
+fn backward_rows_dyn(w: usize, coef: &[f64], xs: &mut [f64]) {
+    let m = coef.len() / w;
+    assert!(coef.len() == m * w && xs.len() == m + w);
+    for (jj, c) in coef.chunks_exact(w).enumerate().rev() {
+        let x = xs[w + jj];
+        for (k, &ck) in c.iter().enumerate() {
+            xs[w + jj - 1 - k] = ck.mul_add(x, xs[w + jj - 1 - k]);
+        }
+    }
 }
 
+/// Backward sweep over the rows of one run of width `W` ≤ 8, last row first: `x_j` is final
+/// once the rows after it have been applied, and is then applied to the `W` rows above it,
+/// `z_{j−k} −= L[j][j−k]·x_j`. `xs` holds the `W` rows before the run, then the run's rows
+/// (`z = D⁻¹·y` on entry, `x` on return); `coef` holds `−L[j][j−1−k]` per row. The same
+/// register window and fixed update order as [`forward_cols`].
 #[inline(always)]
-fn backward_dyn(w: usize, coef: &[f64], d: &[f64], xs: &mut [f64]) {
-    let m = d.len();
-    assert!(xs.len() == m + w && coef.len() == m * w);
-    let mut near = xs[m];
-    for j in (0..m).rev() {
-        let c = &coef[j * w..j * w + w];
-        let far = dot(&c[1..], &xs[j + 2..j + w + 1]);
-        near = (xs[j] / d[j] - far) - c[0] * near;
-        xs[j] = near;
+fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
+    let m = coef.len() / W;
+    assert!((1..=8).contains(&W) && coef.len() == m * W && xs.len() == m + W && m > 0);
+    let mut near = xs[W + m - 1];
+    let mut p = [0.0_f64; 8];
+    for k in 0..W - 1 {
+        p[k] = xs[W + m - 2 - k];
+    }
+    for (jj, c) in coef.chunks_exact(W).enumerate().rev() {
+        let x = near;
+        xs[W + jj] = x;
+        let fresh = xs[jj];
+        let q: [f64; 8] = std::array::from_fn(|k| {
+            if k >= W {
+                0.0
+            } else {
+                c[k].mul_add(x, if k + 1 < W { p[k] } else { fresh })
+            }
+        });
+        near = q[0];
+        p[..W - 1].copy_from_slice(&q[1..W]);
+    }
+    xs[W - 1] = near;
+    for k in 0..W - 1 {
+        xs[W - 2 - k] = p[k];
     }
 }
 
@@ -362,18 +417,26 @@ impl LdlBand {
         let fwd = Runs::build(
             n,
             bw,
-            row_reach,
+            col_reach,
             |width| width,
-            |i, width, k| at(i, (i + k) as isize - width as isize),
+            |i, _, k| -at(i + 1 + k, i as isize),
         );
         let bwd = Runs::build(
             n,
             bw,
-            col_reach,
+            row_reach,
             |width| width,
-            |i, _, k| at(i + 1 + k, i as isize),
+            |i, _, k| -at(i, i as isize - 1 - k as isize),
         );
-        Self { n, bw, d, fwd, bwd }
+        let dinv = d.iter().map(|&p| 1.0 / p).collect();
+        Self {
+            n,
+            bw,
+            d,
+            dinv,
+            fwd,
+            bwd,
+        }
     }
 
     /// Order of the factorised matrix.
@@ -419,33 +482,33 @@ impl LdlBand {
             let w = r.width;
             let start = r.start.max(first_nonzero);
             let coef = &self.fwd.coef(r, w)[(start - r.start) * w..];
-            let xs = &mut xp[bw + start - w..bw + r.end];
+            let dinv = &self.dinv[start..r.end];
+            let xs = &mut xp[bw + start..bw + r.end + w];
             match w {
-                1 => forward::<1>(coef, xs),
-                2 => forward::<2>(coef, xs),
-                3 => forward::<3>(coef, xs),
-                4 => forward::<4>(coef, xs),
-                5 => forward::<5>(coef, xs),
-                6 => forward::<6>(coef, xs),
-                7 => forward::<7>(coef, xs),
-                8 => forward::<8>(coef, xs),
-                _ => forward_dyn(w, coef, xs),
+                1 => forward_cols::<1>(coef, dinv, xs),
+                2 => forward_cols::<2>(coef, dinv, xs),
+                3 => forward_cols::<3>(coef, dinv, xs),
+                4 => forward_cols::<4>(coef, dinv, xs),
+                5 => forward_cols::<5>(coef, dinv, xs),
+                6 => forward_cols::<6>(coef, dinv, xs),
+                7 => forward_cols::<7>(coef, dinv, xs),
+                8 => forward_cols::<8>(coef, dinv, xs),
+                _ => forward_cols_dyn(w, coef, dinv, xs),
             }
         }
         for r in self.bwd.runs.iter().rev() {
             let (coef, w) = (self.bwd.coef(r, r.width), r.width);
-            let d = &self.d[r.start..r.end];
-            let xs = &mut xp[bw + r.start..bw + r.end + w];
+            let xs = &mut xp[bw + r.start - w..bw + r.end];
             match w {
-                1 => backward::<1>(coef, d, xs),
-                2 => backward::<2>(coef, d, xs),
-                3 => backward::<3>(coef, d, xs),
-                4 => backward::<4>(coef, d, xs),
-                5 => backward::<5>(coef, d, xs),
-                6 => backward::<6>(coef, d, xs),
-                7 => backward::<7>(coef, d, xs),
-                8 => backward::<8>(coef, d, xs),
-                _ => backward_dyn(w, coef, d, xs),
+                1 => backward_rows::<1>(coef, xs),
+                2 => backward_rows::<2>(coef, xs),
+                3 => backward_rows::<3>(coef, xs),
+                4 => backward_rows::<4>(coef, xs),
+                5 => backward_rows::<5>(coef, xs),
+                6 => backward_rows::<6>(coef, xs),
+                7 => backward_rows::<7>(coef, xs),
+                8 => backward_rows::<8>(coef, xs),
+                _ => backward_rows_dyn(w, coef, xs),
             }
         }
     }
@@ -549,9 +612,14 @@ mod tests {
     #[test]
     fn profile_runs_follow_the_rows() {
         let f = two_widths(60, 7).factor().unwrap();
-        let widths: Vec<usize> = f.fwd.runs.iter().map(|r| r.width).collect();
-        assert_eq!(widths, [3, 7, 3]);
-        assert_eq!(f.fwd.runs[1].start, 21);
+        // Rows 21..40 reach back 7 DOFs (the backward sweep goes by rows), so columns
+        // 14..36 reach down more than 3 (the forward sweep goes by columns; column 35 still
+        // reaches row 39).
+        for (runs, start, end) in [(&f.bwd, 21, 40), (&f.fwd, 14, 36)] {
+            let widths: Vec<usize> = runs.runs.iter().map(|r| r.width).collect();
+            assert_eq!(widths, [3, 7, 3]);
+            assert_eq!((runs.runs[1].start, runs.runs[1].end), (start, end));
+        }
     }
 
     #[test]
