@@ -310,24 +310,67 @@ fn forward_cols<const W: usize>(coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
     let m = dinv.len();
     assert!((1..=8).contains(&W) && coef.len() == m * W && xs.len() == m + W);
     let mut near = xs[0];
-    let mut p = [0.0_f64; 8];
-    p[..W - 1].copy_from_slice(&xs[1..W]);
+    let mut p = Window::<W>::load(|k| xs[1 + k]);
     for (j, c) in coef.chunks_exact(W).enumerate() {
         let y = near;
         xs[j] = y * dinv[j];
-        let fresh = xs[j + W];
-        let q: [f64; 8] = std::array::from_fn(|k| {
-            if k >= W {
-                0.0
-            } else {
-                c[k].mul_add(y, if k + 1 < W { p[k] } else { fresh })
-            }
-        });
-        near = q[0];
-        p[..W - 1].copy_from_slice(&q[1..W]);
+        near = p.apply(c, y, xs[j + W]);
     }
     xs[m] = near;
-    xs[m + 1..m + W].copy_from_slice(&p[..W - 1]);
+    p.store(|k, v| xs[m + 1 + k] = v);
+}
+
+/// The `W − 1` pending rows after the nearest one, as separate scalars rather than an array
+/// (an array indexed in a loop would live on the stack, and the chain would go through
+/// memory). Methods are written out per slot; slots at or beyond `W − 1` are compiled away.
+#[derive(Clone, Copy)]
+struct Window<const W: usize>([f64; 7]);
+
+impl<const W: usize> Window<W> {
+    #[inline(always)]
+    fn load(mut at: impl FnMut(usize) -> f64) -> Self {
+        let mut p = [0.0; 7];
+        macro_rules! slot {
+            ($($k:literal)*) => {$( if $k + 1 < W { p[$k] = at($k); } )*};
+        }
+        slot!(0 1 2 3 4 5 6);
+        Self(p)
+    }
+
+    #[inline(always)]
+    fn store(self, mut put: impl FnMut(usize, f64)) {
+        macro_rules! slot {
+            ($($k:literal)*) => {$( if $k + 1 < W { put($k, self.0[$k]); } )*};
+        }
+        slot!(0 1 2 3 4 5 6);
+    }
+
+    /// Applies the final value `y` of the current row with coefficients `c` (`W` of them) to
+    /// the pending rows and to `fresh`, the row `W` ahead that no column has touched yet;
+    /// shifts the window by one and returns the next row's value, now final.
+    #[inline(always)]
+    fn apply(&mut self, c: &[f64], y: f64, fresh: f64) -> f64 {
+        let [p0, p1, p2, p3, p4, p5, p6] = self.0;
+        let pend = |k: usize, pk: f64| if k + 1 < W { pk } else { fresh };
+        let upd = |k: usize, pk: f64| {
+            if k < W {
+                c[k].mul_add(y, pend(k, pk))
+            } else {
+                0.0
+            }
+        };
+        let next = upd(0, p0);
+        self.0 = [
+            upd(1, p1),
+            upd(2, p2),
+            upd(3, p3),
+            upd(4, p4),
+            upd(5, p5),
+            upd(6, p6),
+            upd(7, 0.0),
+        ];
+        next
+    }
 }
 
 /// [`forward_cols`] for any width, with the pending rows in memory: the same operations in
@@ -366,28 +409,14 @@ fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
     let m = coef.len() / W;
     assert!((1..=8).contains(&W) && coef.len() == m * W && xs.len() == m + W && m > 0);
     let mut near = xs[W + m - 1];
-    let mut p = [0.0_f64; 8];
-    for k in 0..W - 1 {
-        p[k] = xs[W + m - 2 - k];
-    }
+    let mut p = Window::<W>::load(|k| xs[W + m - 2 - k]);
     for (jj, c) in coef.chunks_exact(W).enumerate().rev() {
         let x = near;
         xs[W + jj] = x;
-        let fresh = xs[jj];
-        let q: [f64; 8] = std::array::from_fn(|k| {
-            if k >= W {
-                0.0
-            } else {
-                c[k].mul_add(x, if k + 1 < W { p[k] } else { fresh })
-            }
-        });
-        near = q[0];
-        p[..W - 1].copy_from_slice(&q[1..W]);
+        near = p.apply(c, x, xs[jj]);
     }
     xs[W - 1] = near;
-    for k in 0..W - 1 {
-        xs[W - 2 - k] = p[k];
-    }
+    p.store(|k, v| xs[W - 2 - k] = v);
 }
 
 impl LdlBand {

@@ -794,17 +794,22 @@ impl<'a> CoupledSystem<'a> {
         // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements.
         ws.eta.clear();
         ws.eta.resize(r * r, 0.0);
+        // As t·N_k with t = Σ_i h_a[i]·R[e_a + i, e_k …]: four 4-wide multiply–adds over
+        // contiguous table rows and one 4-term dot.
         for (a, oa) in ws.on.iter().enumerate() {
             let rows: [&[f64]; 4] = std::array::from_fn(|i| {
                 let row = (oa.block + i) * nr;
                 &self.r_table[row..row + nr]
             });
             for (eta, ok) in ws.eta[a * r..a * r + r].iter_mut().zip(&ws.on) {
-                let q: [f64; 4] = std::array::from_fn(|i| {
-                    let blk: &[f64; 4] = rows[i][ok.block..ok.block + 4].try_into().unwrap();
-                    dot4(blk, &ok.n)
-                });
-                *eta = dot4(&oa.h, &q);
+                let mut t = [0.0_f64; 4];
+                for (row, &h) in rows.iter().zip(&oa.h) {
+                    let blk: &[f64; 4] = row[ok.block..ok.block + 4].try_into().unwrap();
+                    for l in 0..4 {
+                        t[l] = h.mul_add(blk[l], t[l]);
+                    }
+                }
+                *eta = (t[0] * ok.n[0] + t[1] * ok.n[1]) + (t[2] * ok.n[2] + t[3] * ok.n[3]);
             }
         }
         // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
@@ -977,8 +982,10 @@ impl Probe {
 
 /// Solves the dense `r × r` system `A·x = b` in place by LU with partial pivoting
 /// (`b` becomes `x`). `r` is the number of wheels on the modelled track (≤ a few dozen).
+/// Each elimination scales by the pivot's reciprocal and rounds every multiply–add once.
 #[inline(always)]
 fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize) {
+    assert!(a.len() == r * r && b.len() == r);
     for k in 0..r {
         let mut p = k;
         let mut best = a[k * r + k].abs();
@@ -990,26 +997,30 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize) {
             }
         }
         if p != k {
-            for j in 0..r {
-                a.swap(k * r + j, p * r + j);
-            }
+            let (top, bottom) = a.split_at_mut(p * r);
+            top[k * r..k * r + r].swap_with_slice(&mut bottom[..r]);
             b.swap(k, p);
         }
-        let piv = a[k * r + k];
-        for i in k + 1..r {
-            let f = a[i * r + k] / piv;
-            if f != 0.0 {
-                for j in k + 1..r {
-                    a[i * r + j] -= f * a[k * r + j];
-                }
-                b[i] -= f * b[k];
+        let (head, tail) = a.split_at_mut((k + 1) * r);
+        let pivot_row = &head[k * r + k + 1..k * r + r];
+        let inv = 1.0 / head[k * r + k];
+        let (bk, b_tail) = {
+            let (bh, bt) = b.split_at_mut(k + 1);
+            (bh[k], bt)
+        };
+        for (row, bi) in tail.chunks_exact_mut(r).zip(b_tail.iter_mut()) {
+            let f = -(row[k] * inv);
+            for (x, &y) in row[k + 1..].iter_mut().zip(pivot_row) {
+                *x = f.mul_add(y, *x);
             }
+            *bi = f.mul_add(bk, *bi);
         }
     }
     for k in (0..r).rev() {
+        let row = &a[k * r + k + 1..k * r + r];
         let mut s = b[k];
-        for j in k + 1..r {
-            s -= a[k * r + j] * b[j];
+        for (&akj, &bj) in row.iter().zip(&b[k + 1..]) {
+            s = (-akj).mul_add(bj, s);
         }
         b[k] = s / a[k * r + k];
     }

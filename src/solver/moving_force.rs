@@ -42,6 +42,39 @@ pub fn run(
     speed_m_per_s: f64,
     newmark: &Newmark,
 ) -> Result<CoupledResponse> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    {
+        // SAFETY: the CPU supports AVX2 and FMA, checked on the line above.
+        return unsafe { run_fma(structure, axles, speed_m_per_s, newmark) };
+    }
+    run_portable(structure, axles, speed_m_per_s, newmark)
+}
+
+/// [`run`] compiled for AVX2 and FMA: the banded kernels round every multiply–add once
+/// (`mul_add`), which without FMA is a library call; the results are the same bits.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_fma(
+    structure: &Structure,
+    axles: &[Axle],
+    speed_m_per_s: f64,
+    newmark: &Newmark,
+) -> Result<CoupledResponse> {
+    run_portable(structure, axles, speed_m_per_s, newmark)
+}
+
+/// The time loop of [`run`], for any CPU; always inlined, so [`run_fma`] compiles its own copy.
+#[inline(always)]
+fn run_portable(
+    structure: &Structure,
+    axles: &[Axle],
+    speed_m_per_s: f64,
+    newmark: &Newmark,
+) -> Result<CoupledResponse> {
     newmark.validate()?;
     if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
         return Err(Error::Usage(format!(
