@@ -474,17 +474,18 @@ impl LdlBand {
         self.n
     }
 
-    /// Zeros [`LdlBand::solve_padded`] needs on each side of the vector: the half-bandwidth.
+    /// Zeros [`LdlBand::solve_padded`] needs on each side of the vector: the half-bandwidth
+    /// plus one, the same as [`FusedPair::padding`], so that one padded vector serves both.
     #[must_use]
     pub fn padding(&self) -> usize {
-        self.bw
+        self.bw + 1
     }
 
     /// Solves `A·x = b` in place (`b` becomes `x`), `O(n·b)`. Allocates a padded copy; a time
     /// loop should keep its vectors padded and call [`LdlBand::solve_padded`].
     pub fn solve_in_place(&self, x: &mut [f64]) {
         assert_eq!(x.len(), self.n);
-        let p = self.bw;
+        let p = self.padding();
         let mut xp = vec![0.0; self.n + 2 * p];
         xp[p..p + self.n].copy_from_slice(x);
         self.solve_padded(&mut xp);
@@ -505,7 +506,7 @@ impl LdlBand {
     /// zeros), the result is the same bit for bit.
     #[inline(always)]
     fn solve_padded_from(&self, xp: &mut [f64], first_nonzero: usize) {
-        let (n, bw) = (self.n, self.bw);
+        let (n, bw) = (self.n, self.padding());
         assert_eq!(xp.len(), n + 2 * bw, "padded vector length");
         for r in self.fwd.runs.iter().filter(|r| r.end > first_nonzero) {
             let w = r.width;
@@ -547,7 +548,7 @@ impl LdlBand {
     /// [`LdlBand::solve_in_place`], bit for bit). Allocates a padded copy.
     pub fn solve_sparse_rhs_in_place(&self, x: &mut [f64], first_nonzero: usize) {
         assert_eq!(x.len(), self.n);
-        let p = self.bw;
+        let p = self.padding();
         let mut xp = vec![0.0; self.n + 2 * p];
         xp[p..p + self.n].copy_from_slice(x);
         self.solve_padded_from(&mut xp, first_nonzero);
@@ -657,7 +658,8 @@ mod tests {
         let p = FusedPair::new(&a, &b);
         let x: Vec<f64> = (0..50).map(|i| (i as f64 * 0.3).sin()).collect();
         let y: Vec<f64> = (0..50).map(|i| (i as f64 * 0.9).cos()).collect();
-        let pad = |v: &[f64]| [vec![0.0; 7], v.to_vec(), vec![0.0; 7]].concat();
+        let z = vec![0.0; p.padding()];
+        let pad = |v: &[f64]| [z.clone(), v.to_vec(), z.clone()].concat();
         let mut out = vec![0.0; 50];
         p.mul2(&pad(&x), &pad(&y), &mut out);
         let (mut ax, mut by) = (vec![0.0; 50], vec![0.0; 50]);
@@ -703,32 +705,46 @@ pub struct FusedPair {
     b: Runs,
 }
 
-/// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `H`, `N = 2H + 1` terms;
-/// `x`, `y` hold the run's values with `H` more on each side.
+/// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `H`: `N` coefficients per
+/// row, the `2H + 1` of the band followed by zeros up to a multiple of 4, so that both dot
+/// products are whole 4-wide multiply–adds into one set of lane sums; `x`, `y` hold the run's
+/// values with `H` more before and `N − H − 1` more after.
 #[inline(always)]
 fn mul2_run<const N: usize>(a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
-    assert!(a.len() == out.len() * N && x.len() == out.len() + N - 1 && y.len() == x.len());
+    mul2_run_dyn(N, a, b, x, y, out);
+}
+
+/// [`mul2_run`] for a length known at run time (inlined with a constant, it is the same).
+#[inline(always)]
+fn mul2_run_dyn(n: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
+    assert!(n % 4 == 0 && a.len() == out.len() * n && x.len() == out.len() + n - 1);
+    assert!(y.len() == x.len() && b.len() == a.len());
     for (j, ((ca, cb), o)) in a
-        .chunks_exact(N)
-        .zip(b.chunks_exact(N))
+        .chunks_exact(n)
+        .zip(b.chunks_exact(n))
         .zip(out.iter_mut())
         .enumerate()
     {
-        *o = dot(ca, &x[j..j + N]) + dot(cb, &y[j..j + N]);
+        let (xw, yw) = (&x[j..j + n], &y[j..j + n]);
+        let mut s = [-0.0_f64; 4];
+        for (c, v) in ca.chunks_exact(4).zip(xw.chunks_exact(4)) {
+            for l in 0..4 {
+                s[l] = c[l].mul_add(v[l], s[l]);
+            }
+        }
+        for (c, v) in cb.chunks_exact(4).zip(yw.chunks_exact(4)) {
+            for l in 0..4 {
+                s[l] = c[l].mul_add(v[l], s[l]);
+            }
+        }
+        *o = (s[0] + s[2]) + (s[1] + s[3]);
     }
 }
 
-#[inline(always)]
-fn mul2_run_dyn(m: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
-    assert!(a.len() == out.len() * m && x.len() == out.len() + m - 1 && y.len() == x.len());
-    for (j, ((ca, cb), o)) in a
-        .chunks_exact(m)
-        .zip(b.chunks_exact(m))
-        .zip(out.iter_mut())
-        .enumerate()
-    {
-        *o = dot(ca, &x[j..j + m]) + dot(cb, &y[j..j + m]);
-    }
+/// Coefficients per row of a [`FusedPair`] run of half-width `h`: `2h + 1` rounded up to a
+/// multiple of 4.
+fn padded_row(h: usize) -> usize {
+    (2 * h + 1).div_ceil(4) * 4
 }
 
 impl FusedPair {
@@ -760,52 +776,50 @@ impl FusedPair {
         Self {
             n,
             bw,
-            a: Runs::build(
-                n,
-                bw,
-                reach,
-                |h| 2 * h + 1,
-                |i, h, k| get(a, i, col(i, h, k)),
-            ),
-            b: Runs::build(
-                n,
-                bw,
-                reach,
-                |h| 2 * h + 1,
-                |i, h, k| get(b, i, col(i, h, k)),
-            ),
+            a: Runs::build(n, bw, reach, padded_row, |i, h, k| {
+                if k <= 2 * h {
+                    get(a, i, col(i, h, k))
+                } else {
+                    0.0
+                }
+            }),
+            b: Runs::build(n, bw, reach, padded_row, |i, h, k| {
+                if k <= 2 * h {
+                    get(b, i, col(i, h, k))
+                } else {
+                    0.0
+                }
+            }),
         }
     }
 
-    /// Padding each input vector needs on both sides.
+    /// Padding each input vector needs on both sides: the half-bandwidth plus one (a row's
+    /// zero-padded coefficients reach one entry further).
     #[must_use]
     pub fn padding(&self) -> usize {
-        self.bw
+        self.bw + 1
     }
 
     /// `out = A·x + B·y`, with `x_pad`, `y_pad` of length `n + 2b` holding `x`, `y` at
     /// offset `b` and zeros in the padding.
     #[inline(always)]
     pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
-        let bw = self.bw;
+        let p = self.padding();
         assert!(
-            x_pad.len() == self.n + 2 * bw && y_pad.len() == x_pad.len() && out.len() == self.n
+            x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n
         );
         for r in &self.a.runs {
-            let m = 2 * r.width + 1;
+            let m = padded_row(r.width);
             let (ca, cb) = (self.a.coef(r, m), self.b.coef(r, m));
-            let window = bw + r.start - r.width..bw + r.end + r.width;
+            let window = p + r.start - r.width..p + r.end + m - r.width - 1;
             let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
             let o = &mut out[r.start..r.end];
-            match r.width {
-                1 => mul2_run::<3>(ca, cb, x, y, o),
-                2 => mul2_run::<5>(ca, cb, x, y, o),
-                3 => mul2_run::<7>(ca, cb, x, y, o),
-                4 => mul2_run::<9>(ca, cb, x, y, o),
-                5 => mul2_run::<11>(ca, cb, x, y, o),
-                6 => mul2_run::<13>(ca, cb, x, y, o),
-                7 => mul2_run::<15>(ca, cb, x, y, o),
-                8 => mul2_run::<17>(ca, cb, x, y, o),
+            match m {
+                4 => mul2_run::<4>(ca, cb, x, y, o),
+                8 => mul2_run::<8>(ca, cb, x, y, o),
+                12 => mul2_run::<12>(ca, cb, x, y, o),
+                16 => mul2_run::<16>(ca, cb, x, y, o),
+                20 => mul2_run::<20>(ca, cb, x, y, o),
                 _ => mul2_run_dyn(m, ca, cb, x, y, o),
             }
         }
