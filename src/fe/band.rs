@@ -311,10 +311,17 @@ fn forward_cols<const W: usize>(coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
     assert!((1..=8).contains(&W) && coef.len() == m * W && xs.len() == m + W);
     let mut near = xs[0];
     let mut p = Window::<W>::load(|k| xs[1 + k]);
-    for (j, c) in coef.chunks_exact(W).enumerate() {
+    // Row j is written and row j + W read in the same pass: cells let both be iterated
+    // without index checks.
+    let cells = std::cell::Cell::from_mut(&mut xs[..]).as_slice_of_cells();
+    for ((c, &d), (out, fresh)) in coef
+        .chunks_exact(W)
+        .zip(dinv)
+        .zip(cells.iter().zip(&cells[W..]))
+    {
         let y = near;
-        xs[j] = y * dinv[j];
-        near = p.apply(c, y, xs[j + W]);
+        out.set(y * d);
+        near = p.apply(c, y, fresh.get());
     }
     xs[m] = near;
     p.store(|k, v| xs[m + 1 + k] = v);
@@ -410,10 +417,11 @@ fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
     assert!((1..=8).contains(&W) && coef.len() == m * W && xs.len() == m + W && m > 0);
     let mut near = xs[W + m - 1];
     let mut p = Window::<W>::load(|k| xs[W + m - 2 - k]);
-    for (jj, c) in coef.chunks_exact(W).enumerate().rev() {
+    let cells = std::cell::Cell::from_mut(&mut xs[..]).as_slice_of_cells();
+    for (c, (out, fresh)) in coef.chunks_exact(W).zip(cells[W..].iter().zip(cells)).rev() {
         let x = near;
-        xs[W + jj] = x;
-        near = p.apply(c, x, xs[jj]);
+        out.set(x);
+        near = p.apply(c, x, fresh.get());
     }
     xs[W - 1] = near;
     p.store(|k, v| xs[W - 2 - k] = v);
@@ -505,7 +513,7 @@ impl LdlBand {
     /// `first_nonzero`: the forward sweep starts there (the rows before would only compute
     /// zeros), the result is the same bit for bit.
     #[inline(always)]
-    fn solve_padded_from(&self, xp: &mut [f64], first_nonzero: usize) {
+    pub(crate) fn solve_padded_from(&self, xp: &mut [f64], first_nonzero: usize) {
         let (n, bw) = (self.n, self.padding());
         assert_eq!(xp.len(), n + 2 * bw, "padded vector length");
         for r in self.fwd.runs.iter().filter(|r| r.end > first_nonzero) {
@@ -719,13 +727,12 @@ fn mul2_run<const N: usize>(a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mu
 fn mul2_run_dyn(n: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
     assert!(n % 4 == 0 && a.len() == out.len() * n && x.len() == out.len() + n - 1);
     assert!(y.len() == x.len() && b.len() == a.len());
-    for (j, ((ca, cb), o)) in a
+    for (((ca, cb), o), (xw, yw)) in a
         .chunks_exact(n)
         .zip(b.chunks_exact(n))
         .zip(out.iter_mut())
-        .enumerate()
+        .zip(x.windows(n).zip(y.windows(n)))
     {
-        let (xw, yw) = (&x[j..j + n], &y[j..j + n]);
         let mut s = [-0.0_f64; 4];
         for (c, v) in ca.chunks_exact(4).zip(xw.chunks_exact(4)) {
             for l in 0..4 {
@@ -805,9 +812,7 @@ impl FusedPair {
     #[inline(always)]
     pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
         let p = self.padding();
-        assert!(
-            x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n
-        );
+        assert!(x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n);
         for r in &self.a.runs {
             let m = padded_row(r.width);
             let (ca, cb) = (self.a.coef(r, m), self.b.coef(r, m));

@@ -841,14 +841,22 @@ impl<'a> CoupledSystem<'a> {
             ws.zy.push(zy);
         }
         lu_solve_in_place(&mut ws.cap, &mut ws.zy, r);
-        // u₊ = y − A⁻¹·(U·s).
+        // u₊ = y − A⁻¹·(U·s). U·s is zero before the DOFs of the rearmost wheel on the beam,
+        // so the forward sweep starts there (the rows before would only compute zeros).
         ws.corr.fill(0.0);
+        let mut first = usize::MAX;
         for (ob, &sk) in ws.on.iter().zip(&ws.zy) {
             for (&i, &nj) in ob.slots.iter().zip(&ob.n) {
                 ws.corr[i] += sk * nj;
+                if nj != 0.0 {
+                    first = first.min(i);
+                }
             }
         }
-        self.a_s.solve_padded(&mut ws.corr);
+        let first = first
+            .saturating_sub(ws.pad)
+            .min(ws.u_new.len() - 2 * ws.pad);
+        self.a_s.solve_padded_from(&mut ws.corr, first);
         for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
             *u -= c;
         }
