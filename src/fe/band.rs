@@ -198,9 +198,10 @@ impl SymBand {
 /// The factors of a [`SymBand`]: unit lower-triangular band `L` and diagonal `D`.
 ///
 /// Besides the band, the factors keep what the time loop's solves need to run at the speed of
-/// the floating-point units rather than of index arithmetic: `L`'s columns stored again as
-/// rows (so the backward sweep is a dot product per row, like the forward one, instead of a
-/// scatter), and the **profile** of `L` as runs of rows that share one fixed kernel width.
+/// the floating-point units rather than of index arithmetic: `L`'s columns, negated, for the
+/// forward sweep (which goes by columns, `forward_cols`), its rows, negated, for the
+/// backward sweep (by rows, `backward_rows`), `1/D`, and the **profile** of `L` as runs of
+/// rows (or columns) that share one fixed kernel width.
 /// A beam numbered along the track has two kinds of rows: where rail and deck share a station
 /// (four DOFs per node) a row reaches back up to 7 DOFs, on the approaches (rail only, two
 /// DOFs per node) only 3, while the band stores 7 for both. LDLᵀ creates no fill-in outside a
@@ -276,8 +277,9 @@ impl Runs {
 /// `Σ a[k]·x[k]` in four interleaved partial sums, lane `k mod 4` (one AVX register, or two
 /// SSE2/NEON registers), reduced as `(s0 + s2) + (s1 + s3)`. The order is fixed, so the result
 /// is reproducible and the same with any instruction set. Inlined into kernels whose lengths
-/// are compile-time constants, it unrolls completely; the lanes start at −0.0, the exact
-/// identity of addition, so no addition is wasted on them.
+/// are compile-time constants, it unrolls completely. Each term enters its lane by one fused
+/// multiply–add (rounded once, on any CPU); the lanes start at −0.0, the exact identity of
+/// addition.
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], x: &[f64]) -> f64 {
     let x = &x[..a.len()];

@@ -433,14 +433,16 @@ impl<'a> CoupledSystem<'a> {
         self.run_portable(speed_m_per_s, profile)
     }
 
-    /// [`CoupledSystem::run`] compiled for AVX2: the time loop and every kernel it inlines use
-    /// 4-wide registers. The floating-point operations and their order are those of
-    /// [`CoupledSystem::run_portable`] (Rust neither fuses multiply–adds nor reassociates
-    /// unless asked to, and the kernels fix their summation order), so the results are the
-    /// same bit for bit on any x86-64 machine; `avx2_run_equals_portable_run` checks it.
+    /// [`CoupledSystem::run`] compiled for AVX2 and FMA: the time loop and every kernel it
+    /// inlines use 4-wide registers and fused multiply–add instructions. The floating-point
+    /// operations and their order are those of [`CoupledSystem::run_portable`] (Rust neither
+    /// reassociates nor fuses unless asked to; the kernels fix their summation order and ask
+    /// for every fused multiply–add with `f64::mul_add`, which rounds once on any CPU — in a
+    /// library routine where there is no FMA), so the results are the same bit for bit on any
+    /// x86-64 machine; `avx2_run_equals_portable_run` checks it.
     ///
     /// # Safety
-    /// The CPU must support AVX2.
+    /// The CPU must support AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn run_avx2(

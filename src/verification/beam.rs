@@ -24,7 +24,7 @@ const P_N: f64 = 1e5;
 /// cancellation speed, α ≈ 0.5, and α = 1 (the first critical speed 2·f1·L, appended).
 pub const FRYBA_SPEEDS_M_PER_S: [f64; 5] = [20.0, 60.0, 80.0, 110.0, 200.0];
 
-/// Benchmark 1a of benchmarks.md §1.2 ([computed], ξ = 2 % in 10 modes): (v m/s, w_max mm).
+/// Benchmark 1a of benchmarks.md §1.2 (\[computed\], ξ = 2 % in 10 modes): (v m/s, w_max mm).
 pub const TABLE_1A: [(f64, f64); 11] = [
     (10.0, 0.44037),
     (20.0, 0.44898),
