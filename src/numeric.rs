@@ -32,6 +32,14 @@ pub fn golden_max(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> 
         )
 }
 
+/// Whether this CPU runs the AVX2 + FMA copies of the time loops
+/// (`CoupledSystem::run_avx2`, `moving_force::run_fma`): both features, checked at run time.
+#[cfg(target_arch = "x86_64")]
+#[must_use]
+pub fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

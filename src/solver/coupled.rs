@@ -425,8 +425,7 @@ impl<'a> CoupledSystem<'a> {
     /// [`Error::Usage`] for a non-positive speed, [`Error::Diverged`] on unbounded growth.
     pub fn run(&self, speed_m_per_s: f64, profile: &dyn RailProfile) -> Result<CoupledResponse> {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if crate::numeric::has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 and FMA, checked on the line above.
             return unsafe { self.run_avx2(speed_m_per_s, profile) };
         }
@@ -1045,9 +1044,7 @@ mod tests {
     /// results would depend on the machine that ran them.
     #[test]
     fn avx2_run_equals_portable_run() {
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
+        if !crate::numeric::has_avx2_fma() {
             return;
         }
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");

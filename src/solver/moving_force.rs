@@ -43,7 +43,7 @@ pub fn run(
     newmark: &Newmark,
 ) -> Result<CoupledResponse> {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if crate::numeric::has_avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA, checked on the line above.
         return unsafe { run_fma(structure, axles, speed_m_per_s, newmark) };
     }
