@@ -649,6 +649,29 @@ mod tests {
         }
     }
 
+    /// The register-window kernels and the in-memory ones used for bands wider than 8 claim
+    /// the same operations in the same order: the same bits, for both sweeps and two widths.
+    #[test]
+    fn window_kernels_equal_memory_kernels_bit_for_bit() {
+        fn case<const W: usize>() {
+            let m = 23;
+            let coef: Vec<f64> = (0..m * W).map(|i| (i as f64 * 0.37).sin() * 0.3).collect();
+            let dinv: Vec<f64> = (0..m).map(|i| 1.0 / (2.0 + i as f64)).collect();
+            let xs: Vec<f64> = (0..m + W).map(|i| (i as f64 * 1.3).cos()).collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let (mut a, mut b) = (xs.clone(), xs.clone());
+            forward_cols::<W>(&coef, &dinv, &mut a);
+            forward_cols_dyn(W, &coef, &dinv, &mut b);
+            assert_eq!(bits(&a), bits(&b), "forward, W = {W}");
+            let (mut a, mut b) = (xs.clone(), xs);
+            backward_rows::<W>(&coef, &mut a);
+            backward_rows_dyn(W, &coef, &mut b);
+            assert_eq!(bits(&a), bits(&b), "backward, W = {W}");
+        }
+        case::<3>();
+        case::<7>();
+    }
+
     #[test]
     fn profile_runs_follow_the_rows() {
         let f = two_widths(60, 7).factor().unwrap();
