@@ -15,18 +15,13 @@ pub fn seed_inventory() -> Inventory {
     inventory::load(&repo("bridges/indian-railways.toml")).expect("shipped inventory loads")
 }
 
-/// Benchmark 1a beam of benchmarks.md §1.2 (the 25.28 m span of seed Table 3).
+/// Benchmark 1a beam of benchmarks.md §1.2 (the 25.28 m span of seed Table 3), as the
+/// verification catalogue defines it, with its element length and damping ratio set.
 pub fn beam_25_28(element_length_m: f64, damping_ratio: f64) -> Bridge {
     Bridge {
-        id: "B1a".into(),
-        name: None,
-        span_m: 25.28,
-        youngs_modulus_pa: 31.6e9,
-        second_moment_m4: 2.436,
-        mass_per_length_kg_per_m: 7492.0,
         damping_ratio,
         element_length_m,
-        ..Default::default()
+        ..spancheck::verification::benchmark_1a_bridge()
     }
 }
 
