@@ -65,6 +65,10 @@ pub struct Overrides {
     pub tracks: Option<Vec<String>>,
     /// Rule sets (code ids or file stems).
     pub rule_sets: Option<Vec<String>>,
+    /// Resonance refinement on or off (the inventory's `[sweep] resonance_refinement` when
+    /// `None`). Left out of the manifest when not given, so older manifests read the same.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resonance_refinement: Option<bool>,
 }
 
 /// One run of the grid.
@@ -354,6 +358,8 @@ struct SweepPlan<'i> {
     train: &'i crate::model::Train,
     model: VehicleModel,
     grid: (f64, f64, f64),
+    /// Resonance refinement (the override, else the inventory's).
+    refine: bool,
     tracks: Vec<String>,
     rule_ids: Vec<String>,
     rule_sets: Vec<String>,
@@ -428,6 +434,9 @@ impl<'i> SweepPlan<'i> {
             train,
             model,
             grid,
+            refine: overrides
+                .resonance_refinement
+                .unwrap_or(sw.resonance_refinement),
             tracks,
             rule_ids,
             rule_sets,
@@ -466,7 +475,7 @@ impl<'i> SweepPlan<'i> {
             .collect();
         let pv: Vec<f64> = predicted.iter().map(|p| p.speed_m_per_s).collect();
         let proposed = proposed_kmh / 3.6;
-        let speeds = speed_list(grid, proposed, &pv, inv.sweep.resonance_refinement);
+        let speeds = speed_list(grid, proposed, &pv, self.refine);
         Ok(BridgePlan {
             bridge: b,
             freqs,
@@ -671,7 +680,7 @@ pub fn assess(
             speed_min_m_per_s: plan.grid.0,
             speed_max_m_per_s: plan.grid.1,
             speed_step_m_per_s: plan.grid.2,
-            resonance_refinement: sw.resonance_refinement,
+            resonance_refinement: plan.refine,
             tracks: plan.tracks.clone(),
             train: plan.train.id.clone(),
             model: plan.model.name().to_string(),

@@ -170,7 +170,7 @@ pub struct CommandInputs {
     pub inventory: std::path::PathBuf,
     /// Rule-table directory.
     pub codes_dir: std::path::PathBuf,
-    /// `--speeds`, `--tracks`, `--rule-sets`.
+    /// `--speeds`, `--tracks`, `--rule-sets`, `--no-refinement`.
     pub overrides: crate::assess::Overrides,
 }
 
@@ -197,6 +197,11 @@ impl Manifest {
         };
         let mut i = 3;
         while i < c.len() {
+            if c[i] == "--no-refinement" {
+                out.overrides.resonance_refinement = Some(false);
+                i += 1;
+                continue;
+            }
             let value = c
                 .get(i + 1)
                 .ok_or_else(|| bad("an option lacks its value"))?;

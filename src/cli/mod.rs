@@ -108,6 +108,10 @@ struct AssessArgs {
     /// Rule sets to apply (code ids or table file stems; default: the inventory's, else all).
     #[arg(long, value_delimiter = ',')]
     rule_sets: Option<Vec<String>>,
+    /// Grid speeds only: no added speeds around the predicted resonances (overrides the
+    /// inventory's `[sweep] resonance_refinement`). Peaks between grid points can be missed.
+    #[arg(long)]
+    no_refinement: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -428,6 +432,7 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
         tracks: a.tracks.clone(),
         rule_sets: a.rule_sets.clone(),
+        resonance_refinement: a.no_refinement.then_some(false),
     };
     let sharded = a
         .shard

@@ -208,3 +208,63 @@ fn keep_going_assesses_the_valid_bridges_and_lists_the_invalid() {
     assert_eq!(r["bridges"][0]["id"], "S-31.9");
     assert!(r["invalid_bridges"][0].as_str().unwrap().contains("span_m"));
 }
+
+/// `--no-refinement` drops the speeds added around predicted resonances (the 990-run
+/// seed-study benchmark is the bare grid), says so in `results.json` and in the manifest's
+/// canonical command, and `verify` re-runs the assessment with it.
+#[test]
+fn no_refinement_runs_the_grid_only_and_verify_reproduces_it() {
+    let dir = tmp("assess-no-refine");
+    let text = std::fs::read_to_string(repo(FIXTURE)).unwrap().replace(
+        "resonance_refinement = false",
+        "resonance_refinement = true",
+    );
+    let inv = dir.join("refined.toml");
+    std::fs::write(&inv, text).unwrap();
+    let speeds = |out: &Path| -> (serde_json::Value, Vec<usize>) {
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap())
+                .unwrap();
+        let n = r["bridges"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b["speeds"].as_array().unwrap().len())
+            .collect();
+        (r, n)
+    };
+    let args = [
+        "--speeds",
+        "60:100:20",
+        "--tracks",
+        "none",
+        "--format",
+        "json",
+    ];
+    let refined = dir.join("refined");
+    let (code, so, se) = assess(&inv, &refined, &args);
+    assert!(code == 0 || code == 1, "{so}{se}");
+    let (r, n) = speeds(&refined);
+    assert_eq!(r["settings"]["resonance_refinement"], true);
+    // S-19.4 (f1 ≈ 10 Hz) has its n = 3 resonance near 81 m/s: 7 refinement speeds there.
+    assert!(n[0] > 3, "refined speed counts {n:?}");
+    let grid = dir.join("grid");
+    let mut with_flag = args.to_vec();
+    with_flag.push("--no-refinement");
+    let (code, so, se) = assess(&inv, &grid, &with_flag);
+    assert!(code == 0 || code == 1, "{so}{se}");
+    let (r, n) = speeds(&grid);
+    assert_eq!(r["settings"]["resonance_refinement"], false);
+    // 60, 80, 100 m/s and the proposed speed (60 m/s, already on the grid).
+    assert_eq!(n, [3, 3]);
+    let cmd: Vec<&str> = r["manifest"]["command"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(cmd.contains(&"--no-refinement"), "{cmd:?}");
+    let results = grid.join("results.json");
+    let (code, so, se) = spancheck(&["verify", results.to_str().unwrap(), "--all", "--quiet"]);
+    assert_eq!(code, 0, "verify of a --no-refinement assessment: {so}{se}");
+}
