@@ -682,10 +682,9 @@ impl<'a> CoupledSystem<'a> {
         for (unit, cv) in consist.units.iter().zip(&self.unit_damping) {
             let o = unit.dof_offset;
             let nu = unit.mass.len();
-            let qv = &inp.qv[o..o + nu];
-            for (i, row) in cv.chunks_exact(nu).enumerate() {
-                ws.fv[o + i] = unit.mass[i] * inp.qa[o + i] + dot(row, qv);
-            }
+            rows_dot(cv, &inp.qv[o..o + nu], |i, d| {
+                ws.fv[o + i] = unit.mass[i] * inp.qa[o + i] + d;
+            });
         }
         if let Some(extra) = inp.extra_vehicle_load {
             for (f, e) in ws.fv.iter_mut().zip(extra) {
@@ -738,10 +737,8 @@ impl<'a> CoupledSystem<'a> {
         for (unit, inv) in consist.units.iter().zip(&self.unit_inv) {
             let o = unit.dof_offset;
             let nu = unit.mass.len();
-            let fv = &ws.fv[o..o + nu];
-            for (i, row) in inv.chunks_exact(nu).enumerate() {
-                ws.q_new[o + i] = dot(row, fv);
-            }
+            let q_new = &mut ws.q_new[o..o + nu];
+            rows_dot(inv, &ws.fv[o..o + nu], |i, d| q_new[i] = d);
         }
         // b = f_s + Σ N_w (β_w + κ_w·gᵀq0); a constrained DOF receives an exact zero in the
         // padding slot.
@@ -860,6 +857,24 @@ impl<'a> CoupledSystem<'a> {
         self.a_s.solve_padded_from(&mut ws.corr, first);
         for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
             *u -= c;
+        }
+    }
+}
+
+/// `put(i, row_i · x)` for the rows of the row-major `n × n` matrix `m`, `n = x.len()`. The
+/// coach's 10 DOFs get a copy with the length known at compile time, so that [`dot`] unrolls
+/// completely; the operations, and so the bits, are the same either way.
+#[inline(always)]
+fn rows_dot(m: &[f64], x: &[f64], mut put: impl FnMut(usize, f64)) {
+    const COACH: usize = 10;
+    if let Ok(x) = <&[f64; COACH]>::try_from(x) {
+        for (i, row) in m.chunks_exact(COACH).enumerate() {
+            let row: &[f64; COACH] = row.try_into().expect("row of 10");
+            put(i, dot(row, x));
+        }
+    } else {
+        for (i, row) in m.chunks_exact(x.len()).enumerate() {
+            put(i, dot(row, x));
         }
     }
 }
