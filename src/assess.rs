@@ -66,7 +66,8 @@ pub struct Overrides {
     /// Rule sets (code ids or file stems).
     pub rule_sets: Option<Vec<String>>,
     /// Resonance refinement on or off (the inventory's `[sweep] resonance_refinement` when
-    /// `None`). Left out of the manifest when not given, so older manifests read the same.
+    /// `None`). Left out when serialised (shard files) if not given, so older files read the
+    /// same.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resonance_refinement: Option<bool>,
 }

@@ -39,7 +39,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::profile::RailProfile;
-use super::vehicle::{Consist, UnitKind};
+use super::vehicle::{Consist, UnitKind, COACH_DOFS};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
 use crate::fe::band::{dot, FusedPair, LdlBand};
@@ -861,15 +861,14 @@ impl<'a> CoupledSystem<'a> {
     }
 }
 
-/// `put(i, row_i · x)` for the rows of the row-major `n × n` matrix `m`, `n = x.len()`. The
-/// coach's 10 DOFs get a copy with the length known at compile time, so that [`dot`] unrolls
-/// completely; the operations, and so the bits, are the same either way.
+/// `put(i, row_i · x)` for the rows of the row-major `n × n` matrix `m`, `n = x.len()`. A
+/// coach's rows ([`COACH_DOFS`]) get a copy with the length known at compile time, so that
+/// [`dot`] unrolls completely; the operations, and so the bits, are the same either way.
 #[inline(always)]
 fn rows_dot(m: &[f64], x: &[f64], mut put: impl FnMut(usize, f64)) {
-    const COACH: usize = 10;
-    if let Ok(x) = <&[f64; COACH]>::try_from(x) {
-        for (i, row) in m.chunks_exact(COACH).enumerate() {
-            let row: &[f64; COACH] = row.try_into().expect("row of 10");
+    if let Ok(x) = <&[f64; COACH_DOFS]>::try_from(x) {
+        for (i, row) in m.chunks_exact(COACH_DOFS).enumerate() {
+            let row: &[f64; COACH_DOFS] = row.try_into().expect("a coach's row");
             put(i, dot(row, x));
         }
     } else {

@@ -33,6 +33,9 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::model::{CoachParams, Train, Vehicle, GRAVITY_M_PER_S2};
 
+/// Degrees of freedom of a coach: carbody and two bogies in bounce and pitch, four wheelsets.
+pub const COACH_DOFS: usize = 10;
+
 /// A rigid-body group with its own DOFs (a coach, or one sprung mass).
 #[derive(Debug, Clone)]
 pub struct Unit {
@@ -302,7 +305,7 @@ impl Consist {
                 front_m: l2,
             },
         });
-        self.n_dof += 10;
+        self.n_dof += COACH_DOFS;
     }
 
     /// The static weight of every body in the consist as a vehicle-DOF load vector (N, and

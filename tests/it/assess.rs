@@ -246,7 +246,8 @@ fn no_refinement_runs_the_grid_only_and_verify_reproduces_it() {
     assert!(code == 0 || code == 1, "{so}{se}");
     let (r, n) = speeds(&refined);
     assert_eq!(r["settings"]["resonance_refinement"], true);
-    // S-19.4 (f1 ≈ 10 Hz) has its n = 3 resonance near 81 m/s: 7 refinement speeds there.
+    // S-19.4 (f1 ≈ 10 Hz) has its n = 3 and n = 4 resonances (81, 60 m/s) in the range, so
+    // refined speeds are added to its 3 grid speeds.
     assert!(n[0] > 3, "refined speed counts {n:?}");
     let grid = dir.join("grid");
     let mut with_flag = args.to_vec();
