@@ -873,7 +873,7 @@ fn run_result(
         }
     };
     let d = r.max_midspan_displacement_m();
-    RunResult {
+    let row = RunResult {
         status: if r.contact_loss.is_some() {
             "contact_lost".into()
         } else {
@@ -886,7 +886,27 @@ fn run_result(
         contact_loss_time_s: r.contact_loss.map(|c| c.time_s),
         contact_loss_axle: r.contact_loss.map(|c| c.axle),
         metrics: m,
-        ..base
+        ..base.clone()
+    };
+    // JSON has no NaN or infinity: such a value would be written as `null`, read back as a
+    // missing value or not at all. A run with one has failed, and says which.
+    let mut values: Vec<(&str, f64)> = scalars(&row).into_iter().map(|(n, _, v)| (n, v)).collect();
+    values.extend(row.min_contact_force_n.map(|v| ("min_contact_force_n", v)));
+    if let Some(m) = &row.metrics {
+        values.push(("deck_filter_cutoff_hz", m.deck_filter_cutoff_hz));
+        values.extend(
+            m.fta_third_octave_vdb
+                .iter()
+                .flat_map(|&(f, l)| [("fta_third_octave_vdb", f), ("fta_third_octave_vdb", l)]),
+        );
+    }
+    match values.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((name, v)) => RunResult {
+            status: "failed".into(),
+            error: Some(format!("{name} is not a finite number ({v})")),
+            ..base
+        },
+        None => row,
     }
 }
 
@@ -1203,4 +1223,46 @@ fn aggregate(
         at_proposed_speed: at_proposed,
         verdict: if pass { "pass" } else { "fail" }.to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::Stats;
+
+    /// An impact factor over a zero static reference is infinite: not a number JSON can
+    /// hold, so the run is a failure that names the quantity, never a row with `null` that
+    /// reads as missing data or makes `results.json` unreadable.
+    #[test]
+    fn a_run_with_a_non_finite_metric_is_failed_and_says_which() {
+        let n = 2000;
+        let wave = |a: f64, w: f64| (0..n).map(|i| a * (i as f64 * w).sin()).collect();
+        let resp = CoupledResponse {
+            dt_s: 1e-3,
+            midspan_displacement_m: wave(1e-3, 0.01),
+            midspan_acceleration_m_per_s2: wave(0.5, 0.05),
+            rail_midspan_displacement_m: None,
+            units: Vec::new(),
+            min_contact_force_n: vec![50e3],
+            max_contact_force_n: vec![70e3],
+            contact_loss: None,
+            stats: Stats {
+                steps: n - 1,
+                structure_dofs: 4,
+                bandwidth: 3,
+            },
+        };
+        let freqs = [4.0, 16.0, 36.0];
+        let row = run_result("R2", 40.0, Some(1), &Ok(resp.clone()), 0.0, &freqs);
+        assert_eq!(row.status, "failed");
+        assert_eq!(
+            row.error.as_deref(),
+            Some("impact_factor is not a finite number (inf)")
+        );
+        assert!(row.metrics.is_none() && row.impact_factor.is_none());
+        // The same run over a non-zero static reference is an ordinary result.
+        let row = run_result("R2", 40.0, Some(1), &Ok(resp), 1e-3, &freqs);
+        assert_eq!(row.status, "ok", "{:?}", row.error);
+        assert!(row.metrics.is_some() && row.impact_factor.is_some_and(f64::is_finite));
+    }
 }
