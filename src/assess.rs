@@ -65,11 +65,11 @@ pub struct Overrides {
     pub tracks: Option<Vec<String>>,
     /// Rule sets (code ids or file stems).
     pub rule_sets: Option<Vec<String>>,
-    /// Resonance refinement on or off (the inventory's `[sweep] resonance_refinement` when
-    /// `None`). Left out when serialised (shard files) if not given, so older files read the
-    /// same.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub resonance_refinement: Option<bool>,
+    /// `--no-refinement`: the grid and proposed speeds only, whatever the inventory's
+    /// `[sweep] resonance_refinement`. Left out when serialised (shard files) if false, so
+    /// older files read the same.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub no_refinement: bool,
 }
 
 /// One run of the grid.
@@ -359,7 +359,7 @@ struct SweepPlan<'i> {
     train: &'i crate::model::Train,
     model: VehicleModel,
     grid: (f64, f64, f64),
-    /// Resonance refinement (the override, else the inventory's).
+    /// Resonance refinement: the inventory's, unless `--no-refinement`.
     refine: bool,
     tracks: Vec<String>,
     rule_ids: Vec<String>,
@@ -435,9 +435,7 @@ impl<'i> SweepPlan<'i> {
             train,
             model,
             grid,
-            refine: overrides
-                .resonance_refinement
-                .unwrap_or(sw.resonance_refinement),
+            refine: sw.resonance_refinement && !overrides.no_refinement,
             tracks,
             rule_ids,
             rule_sets,

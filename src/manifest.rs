@@ -198,7 +198,7 @@ impl Manifest {
         let mut i = 3;
         while i < c.len() {
             if c[i] == "--no-refinement" {
-                out.overrides.resonance_refinement = Some(false);
+                out.overrides.no_refinement = true;
                 i += 1;
                 continue;
             }

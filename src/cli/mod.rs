@@ -432,7 +432,7 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
         tracks: a.tracks.clone(),
         rule_sets: a.rule_sets.clone(),
-        resonance_refinement: a.no_refinement.then_some(false),
+        no_refinement: a.no_refinement,
     };
     let sharded = a
         .shard

@@ -68,7 +68,7 @@ pub(crate) fn canonical_command(inventory: &Path, codes_dir: &Path, o: &Override
         c.push("--rule-sets".into());
         c.push(r.join(","));
     }
-    if o.resonance_refinement == Some(false) {
+    if o.no_refinement {
         c.push("--no-refinement".into());
     }
     c

@@ -738,18 +738,13 @@ pub struct FusedPair {
     b: Runs,
 }
 
-/// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `H`: `N` coefficients per
-/// row, the `2H + 1` of the band followed by zeros up to a multiple of 4, so that both dot
+/// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `h`: `n` coefficients per
+/// row, the `2h + 1` of the band followed by zeros up to a multiple of 4, so that both dot
 /// products are whole 4-wide multiply–adds into one set of lane sums; `x`, `y` hold the run's
-/// values with `H` more before and `N − H − 1` more after.
+/// values with `h` more before and `n − h − 1` more after. Inlined where `n` is a literal,
+/// it unrolls completely.
 #[inline(always)]
-fn mul2_run<const N: usize>(a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
-    mul2_run_dyn(N, a, b, x, y, out);
-}
-
-/// [`mul2_run`] for a length known at run time (inlined with a constant, it is the same).
-#[inline(always)]
-fn mul2_run_dyn(n: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
+fn mul2_run(n: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
     assert!(n % 4 == 0 && a.len() == out.len() * n && x.len() == out.len() + n - 1);
     assert!(y.len() == x.len() && b.len() == a.len());
     for (((ca, cb), o), (xw, yw)) in a
@@ -844,13 +839,14 @@ impl FusedPair {
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
             let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
             let o = &mut out[r.start..r.end];
+            // Literal lengths for the common widths, so that the inlined kernel unrolls.
             match m {
-                4 => mul2_run::<4>(ca, cb, x, y, o),
-                8 => mul2_run::<8>(ca, cb, x, y, o),
-                12 => mul2_run::<12>(ca, cb, x, y, o),
-                16 => mul2_run::<16>(ca, cb, x, y, o),
-                20 => mul2_run::<20>(ca, cb, x, y, o),
-                _ => mul2_run_dyn(m, ca, cb, x, y, o),
+                4 => mul2_run(4, ca, cb, x, y, o),
+                8 => mul2_run(8, ca, cb, x, y, o),
+                12 => mul2_run(12, ca, cb, x, y, o),
+                16 => mul2_run(16, ca, cb, x, y, o),
+                20 => mul2_run(20, ca, cb, x, y, o),
+                _ => mul2_run(m, ca, cb, x, y, o),
             }
         }
     }
