@@ -221,8 +221,9 @@ pub struct LdlBand {
     bwd: Runs,
 }
 
-/// Rows `start..end` handled by one kernel of fixed width; their coefficients, `width` (or
-/// `2·width + 1` for [`FusedPair`]) per row, start at `offset` of the owner's storage.
+/// Rows `start..end` handled by one kernel of fixed width; their coefficients, `width` per
+/// row, start at `offset` of the owner's storage ([`FusedPair`] keeps only the widths and
+/// stores its rows in a pool).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Run {
     start: usize,
@@ -708,6 +709,67 @@ mod tests {
         }
     }
 
+    /// The AVX2 product kernel must give the portable kernel's bits (results would otherwise
+    /// depend on the machine), on runs of both widths and of lengths not divisible by four.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn fused_product_avx2_equals_portable_bit_for_bit() {
+        if !crate::numeric::has_avx2_fma() {
+            return;
+        }
+        for n in [5, 50, 53] {
+            let (a, b) = (two_widths(n, 7), spd(n, 7));
+            let p = FusedPair::new(&a, &b);
+            let z = vec![0.0; p.padding()];
+            let pad = |v: Vec<f64>| [z.clone(), v, z.clone()].concat();
+            let x = pad((0..n).map(|i| (i as f64 * 0.3).sin()).collect());
+            let y = pad((0..n).map(|i| (i as f64 * 0.9).cos() * 1e3).collect());
+            let (mut fast, mut portable) = (vec![0.0; n], vec![0.0; n]);
+            p.mul2(&x, &y, &mut fast);
+            p.mul2_portable(&x, &y, &mut portable);
+            let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&portable), "n = {n}");
+        }
+    }
+
+    /// A matrix whose rows repeat (a uniform mesh) is stored with one copy per distinct row,
+    /// and the product is unchanged.
+    #[test]
+    fn repeated_rows_are_stored_once() {
+        let n = 40;
+        let uniform = |d: f64| {
+            let mut m = SymBand::zeros(n, 3);
+            for i in 0..n {
+                m.add(i, i, d);
+                for k in 1..=3.min(i) {
+                    m.add(i, i - k, -1.0 / k as f64);
+                }
+            }
+            m
+        };
+        let (a, b) = (uniform(6.0), uniform(0.5));
+        let p = FusedPair::new(&a, &b);
+        // Three rows at each end differ (their band is cut by the matrix's edge).
+        assert_eq!(p.distinct_rows(), 7);
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+        let y: Vec<f64> = (0..n).map(|i| (i as f64 * 0.2).cos()).collect();
+        let z = vec![0.0; p.padding()];
+        let pad = |v: &[f64]| [z.clone(), v.to_vec(), z.clone()].concat();
+        let mut out = vec![0.0; n];
+        p.mul2(&pad(&x), &pad(&y), &mut out);
+        let (mut ax, mut by) = (vec![0.0; n], vec![0.0; n]);
+        a.mul_vec(&x, &mut ax);
+        b.mul_vec(&y, &mut by);
+        for i in 0..n {
+            let e = ax[i] + by[i];
+            assert!(
+                (out[i] - e).abs() <= 1e-14 * e.abs().max(1.0),
+                "{i}: {} vs {e}",
+                out[i]
+            );
+        }
+    }
+
     #[test]
     fn indefinite_matrix_is_reported() {
         let mut a = SymBand::zeros(3, 1);
@@ -728,31 +790,42 @@ mod tests {
 /// with `b` zeros at each end so the inner loop has a fixed length and no branches. As for
 /// [`LdlBand`], rows are grouped into runs of half-width `min(3, b)` or `b` by the reach of
 /// their non-zeros (3 on rail-only approaches), and the exact zeros outside are skipped.
+///
+/// **Rows are stored once per distinct content.** On a uniform mesh most rows repeat: every
+/// rail-deflection row of an approach has the same coefficients, and so on, so a track model
+/// of several hundred rows has a few dozen distinct ones. Each row points into a pool of the
+/// distinct `(A row, B row)` pairs, which stays in the first-level cache; the full rows did
+/// not (114 KB for the 0.5 m benchmark mesh) and came from the second level every step. The
+/// coefficients and the order of operations are unchanged, so the product is the same bit
+/// for bit.
 #[derive(Debug, Clone)]
 pub struct FusedPair {
     n: usize,
     bw: usize,
-    /// Per row of a run of half-width `H`: `A[i][i−H] … A[i][i+H]`.
-    a: Runs,
-    /// The same for `B`, with the same runs.
-    b: Runs,
+    runs: Vec<Run>,
+    /// Distinct row pairs: `m` coefficients of `A[i][i−H] … A[i][i+H]` padded with zeros to a
+    /// multiple of 4, then the same `m` of `B`, for a run of half-width `H`.
+    pool: Vec<f64>,
+    /// Per row, where its pair starts in `pool`.
+    row_at: Vec<usize>,
 }
 
 /// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `h`: `n` coefficients per
 /// row, the `2h + 1` of the band followed by zeros up to a multiple of 4, so that both dot
-/// products are whole 4-wide multiply–adds into one set of lane sums; `x`, `y` hold the run's
-/// values with `h` more before and `n − h − 1` more after. Inlined where `n` is a literal,
-/// it unrolls completely.
+/// products are whole 4-wide multiply–adds into one set of lane sums; row `j`'s `A`
+/// coefficients are `pool[at[j]..][..n]`, its `B` coefficients the `n` after them; `x`, `y`
+/// hold the run's values with `h` more before and `n − h − 1` more after. Inlined where `n`
+/// is a literal, it unrolls completely.
 #[inline(always)]
-fn mul2_run(n: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64]) {
-    assert!(n % 4 == 0 && a.len() == out.len() * n && x.len() == out.len() + n - 1);
-    assert!(y.len() == x.len() && b.len() == a.len());
-    for (((ca, cb), o), (xw, yw)) in a
-        .chunks_exact(n)
-        .zip(b.chunks_exact(n))
+fn mul2_run(n: usize, pool: &[f64], at: &[usize], x: &[f64], y: &[f64], out: &mut [f64]) {
+    assert!(n % 4 == 0 && at.len() == out.len() && x.len() == out.len() + n - 1);
+    assert!(y.len() == x.len());
+    for ((&o0, o), (xw, yw)) in at
+        .iter()
         .zip(out.iter_mut())
         .zip(x.windows(n).zip(y.windows(n)))
     {
+        let (ca, cb) = pool[o0..o0 + 2 * n].split_at(n);
         let mut s = [-0.0_f64; 4];
         for (c, v) in ca.chunks_exact(4).zip(xw.chunks_exact(4)) {
             for l in 0..4 {
@@ -768,6 +841,107 @@ fn mul2_run(n: usize, a: &[f64], b: &[f64], x: &[f64], y: &[f64], out: &mut [f64
     }
 }
 
+/// [`mul2_run`] in AVX2 registers for the widths of a rail/deck mesh (`n` = 4 … 20): the same
+/// fused multiply–adds into the same four lane sums and the same reduction, so the same bits.
+/// Written with intrinsics because LLVM vectorises the portable kernel across rows instead
+/// (four rows per register, every coefficient loaded one by one), which took twice the
+/// instructions. Four rows go side by side, so that their chains of multiply–adds (each
+/// `2n/4` deep) overlap. Returns `false`, doing nothing, for another `n`.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA, and `pool`, `at` must be a [`FusedPair`]'s pool and a
+/// run's offsets into it (every `at[j] + 2n ≤ pool.len()`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn mul2_run_avx2(
+    n: usize,
+    pool: &[f64],
+    at: &[usize],
+    x: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+) -> bool {
+    /// # Safety
+    /// Every `at[j] + 2N ≤ pool.len()` ([`FusedPair::new`] builds them so).
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn kernel<const N: usize>(
+        pool: &[f64],
+        at: &[usize],
+        x: &[f64],
+        y: &[f64],
+        out: &mut [f64],
+    ) {
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
+            _mm256_hadd_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
+            _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64,
+            _mm_unpackhi_pd,
+        };
+        let rows = out.len();
+        assert!(N % 4 == 0 && at.len() == rows && x.len() == rows + N - 1 && y.len() == x.len());
+        debug_assert!(at.iter().all(|&o| o + 2 * N <= pool.len()));
+        // Row j's lane sums: the A chunks, then the B chunks, one fused multiply–add each.
+        let sums = |j: usize| {
+            // SAFETY: j < rows (callers), so pool[at[j]..][..2N] (the kernel's contract) and
+            // x[j..][..N], y[j..][..N] (x.len() = rows + N − 1) are in bounds.
+            unsafe {
+                let pa = pool.as_ptr().add(*at.get_unchecked(j));
+                let (px, py) = (x.as_ptr().add(j), y.as_ptr().add(j));
+                let mut s = _mm256_set1_pd(-0.0);
+                for k in (0..N).step_by(4) {
+                    s = _mm256_fmadd_pd(_mm256_loadu_pd(pa.add(k)), _mm256_loadu_pd(px.add(k)), s);
+                }
+                for k in (0..N).step_by(4) {
+                    let c = _mm256_loadu_pd(pa.add(N + k));
+                    s = _mm256_fmadd_pd(c, _mm256_loadu_pd(py.add(k)), s);
+                }
+                s
+            }
+        };
+        // Rows p, q: `lo = (p0, p1, q0, q1)`, `hi = (p2, p3, q2, q3)`, `lo + hi =
+        // (p0 + p2, p1 + p3, q0 + q2, q1 + q3)`; `hadd` of the (p, q) and (r, t) vectors gives
+        // `(P, R, Q, T)` with `P = (p0 + p2) + (p1 + p3)`, the reduction of `mul2_run`; a
+        // permute puts the four in row order.
+        let quads = rows / 4;
+        for g in 0..quads {
+            let j = 4 * g;
+            let (p, q, r, t) = (sums(j), sums(j + 1), sums(j + 2), sums(j + 3));
+            let pq = _mm256_add_pd(
+                _mm256_permute2f128_pd::<0x20>(p, q),
+                _mm256_permute2f128_pd::<0x31>(p, q),
+            );
+            let rt = _mm256_add_pd(
+                _mm256_permute2f128_pd::<0x20>(r, t),
+                _mm256_permute2f128_pd::<0x31>(r, t),
+            );
+            let v = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(pq, rt));
+            // SAFETY: j + 3 < rows = out.len().
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(j), v) };
+        }
+        for (j, o) in out.iter_mut().enumerate().skip(4 * quads) {
+            let s = sums(j);
+            // (s0 + s2, s1 + s3), then their sum: the reduction of `mul2_run`.
+            let u = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd::<1>(s));
+            *o = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
+        }
+    }
+    // SAFETY (all arms): this function has AVX2 and FMA, and the caller passes a FusedPair's
+    // pool and offsets.
+    unsafe {
+        match n {
+            4 => kernel::<4>(pool, at, x, y, out),
+            8 => kernel::<8>(pool, at, x, y, out),
+            12 => kernel::<12>(pool, at, x, y, out),
+            16 => kernel::<16>(pool, at, x, y, out),
+            20 => kernel::<20>(pool, at, x, y, out),
+            _ => return false,
+        }
+    }
+    true
+}
+
 /// Coefficients per row of a [`FusedPair`] run of half-width `h`: `2h + 1` rounded up to a
 /// multiple of 4.
 fn padded_row(h: usize) -> usize {
@@ -775,12 +949,18 @@ fn padded_row(h: usize) -> usize {
 }
 
 impl FusedPair {
-    /// Copies `a` and `b` (orders must agree) into run storage.
+    /// Copies `a` and `b` (orders must agree) into run storage. The larger half-bandwidth
+    /// must be odd, as a Hermite beam mesh's always is (3 or 7): a padded row of an even one
+    /// would reach past [`FusedPair::padding`].
     #[must_use]
     pub fn new(a: &SymBand, b: &SymBand) -> Self {
         assert_eq!(a.n, b.n, "matrix orders differ");
         let n = a.n;
         let bw = a.bw.max(b.bw);
+        assert!(
+            bw % 2 == 1,
+            "FusedPair needs an odd half-bandwidth, got {bw}"
+        );
         let get = |m: &SymBand, i: usize, j: isize| {
             if j < 0 || j as usize >= n {
                 0.0
@@ -799,24 +979,45 @@ impl FusedPair {
                 })
                 .unwrap_or(0)
         };
-        let col = |i: usize, h: usize, k: usize| (i + k) as isize - h as isize;
+        // Row i of run half-width h: A's padded row, then B's.
+        let pair = |i: usize, h: usize| -> Vec<f64> {
+            let m = padded_row(h);
+            [a, b]
+                .iter()
+                .flat_map(|mat| {
+                    (0..m).map(move |k| {
+                        if k <= 2 * h {
+                            get(mat, i, (i + k) as isize - h as isize)
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+                .collect()
+        };
+        // Rows are grouped as in `Runs::build` (only the widths are kept: coefficients go to
+        // the pool), and equal pairs, compared bit for bit, are stored once.
+        let rows = Runs::build(n, bw, reach, |_| 0, |_, _, _| 0.0);
+        let mut pool = Vec::new();
+        let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
+        let mut row_at = Vec::with_capacity(n);
+        for r in &rows.runs {
+            for i in r.start..r.end {
+                let c = pair(i, r.width);
+                let key: Vec<u64> = c.iter().map(|v| v.to_bits()).collect();
+                let at = *seen.entry(key).or_insert_with(|| {
+                    pool.extend_from_slice(&c);
+                    pool.len() - c.len()
+                });
+                row_at.push(at);
+            }
+        }
         Self {
             n,
             bw,
-            a: Runs::build(n, bw, reach, padded_row, |i, h, k| {
-                if k <= 2 * h {
-                    get(a, i, col(i, h, k))
-                } else {
-                    0.0
-                }
-            }),
-            b: Runs::build(n, bw, reach, padded_row, |i, h, k| {
-                if k <= 2 * h {
-                    get(b, i, col(i, h, k))
-                } else {
-                    0.0
-                }
-            }),
+            runs: rows.runs,
+            pool,
+            row_at,
         }
     }
 
@@ -827,27 +1028,57 @@ impl FusedPair {
         self.bw + 1
     }
 
+    /// Number of distinct rows stored (see [`FusedPair`]); the matrices have `n` rows.
+    #[must_use]
+    pub fn distinct_rows(&self) -> usize {
+        let mut at = self.row_at.clone();
+        at.sort_unstable();
+        at.dedup();
+        at.len()
+    }
+
     /// `out = A·x + B·y`, with `x_pad`, `y_pad` of length `n + 2b` holding `x`, `y` at
     /// offset `b` and zeros in the padding.
     #[inline(always)]
     pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
         let p = self.padding();
         assert!(x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n);
-        for r in &self.a.runs {
+        for r in &self.runs {
             let m = padded_row(r.width);
-            let (ca, cb) = (self.a.coef(r, m), self.b.coef(r, m));
+            let at = &self.row_at[r.start..r.end];
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
             let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
-            let o = &mut out[r.start..r.end];
+            let (o, pool) = (&mut out[r.start..r.end], &self.pool[..]);
+            #[cfg(target_arch = "x86_64")]
+            if crate::numeric::has_avx2_fma() {
+                // SAFETY: the CPU supports AVX2 and FMA, checked on the line above; `pool` and
+                // `at` are this pair's.
+                if unsafe { mul2_run_avx2(m, pool, at, x, y, o) } {
+                    continue;
+                }
+            }
             // Literal lengths for the common widths, so that the inlined kernel unrolls.
             match m {
-                4 => mul2_run(4, ca, cb, x, y, o),
-                8 => mul2_run(8, ca, cb, x, y, o),
-                12 => mul2_run(12, ca, cb, x, y, o),
-                16 => mul2_run(16, ca, cb, x, y, o),
-                20 => mul2_run(20, ca, cb, x, y, o),
-                _ => mul2_run(m, ca, cb, x, y, o),
+                4 => mul2_run(4, pool, at, x, y, o),
+                8 => mul2_run(8, pool, at, x, y, o),
+                12 => mul2_run(12, pool, at, x, y, o),
+                16 => mul2_run(16, pool, at, x, y, o),
+                20 => mul2_run(20, pool, at, x, y, o),
+                _ => mul2_run(m, pool, at, x, y, o),
             }
+        }
+    }
+
+    /// [`FusedPair::mul2`] with the portable kernel only (to check the AVX2 one against).
+    #[cfg(test)]
+    fn mul2_portable(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
+        let p = self.padding();
+        for r in &self.runs {
+            let m = padded_row(r.width);
+            let at = &self.row_at[r.start..r.end];
+            let window = p + r.start - r.width..p + r.end + m - r.width - 1;
+            let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
+            mul2_run(m, &self.pool, at, x, y, &mut out[r.start..r.end]);
         }
     }
 }
