@@ -794,21 +794,21 @@ impl<'a> CoupledSystem<'a> {
         ws.eta.resize(r * r, 0.0);
         // As t·N_k with t = Σ_i h_a[i]·R[e_a + i, e_k …]: four 4-wide multiply–adds over
         // contiguous table rows and one 4-term dot.
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = crate::numeric::has_avx2_fma();
         for (a, oa) in ws.on.iter().enumerate() {
             let rows: [&[f64]; 4] = std::array::from_fn(|i| {
                 let row = (oa.block + i) * nr;
                 &self.r_table[row..row + nr]
             });
-            for (eta, ok) in ws.eta[a * r..a * r + r].iter_mut().zip(&ws.on) {
-                let mut t = [0.0_f64; 4];
-                for (row, &h) in rows.iter().zip(&oa.h) {
-                    let blk: &[f64; 4] = row[ok.block..ok.block + 4].try_into().unwrap();
-                    for l in 0..4 {
-                        t[l] = h.mul_add(blk[l], t[l]);
-                    }
-                }
-                *eta = (t[0] * ok.n[0] + t[1] * ok.n[1]) + (t[2] * ok.n[2] + t[3] * ok.n[3]);
+            let out = &mut ws.eta[a * r..a * r + r];
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU supports AVX2 and FMA (checked above).
+                unsafe { eta_row_avx2(rows, &oa.h, &ws.on, out) };
+                continue;
             }
+            eta_row(rows, &oa.h, &ws.on, out);
         }
         // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
         // of the same unit that are on the beam.
@@ -858,6 +858,79 @@ impl<'a> CoupledSystem<'a> {
         for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
             *u -= c;
         }
+    }
+}
+
+/// One row of the capacitance's table part: `out[k] = h·R[e_a, e_k]·N_k` for every wheel `k`
+/// on the beam, from wheel `a`'s four table rows `rows` and its row `h` (see
+/// [`CoupledSystem::woodbury`]). As `t·N_k` with `t = Σ_i h[i]·R[e_a + i, e_k …]`: four 4-wide
+/// multiply–adds over contiguous table rows and one 4-term dot.
+#[inline(always)]
+fn eta_row(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut [f64]) {
+    for (eta, ok) in out.iter_mut().zip(on) {
+        let mut t = [0.0_f64; 4];
+        for (row, &h) in rows.iter().zip(h) {
+            let blk: &[f64; 4] = row[ok.block..ok.block + 4].try_into().unwrap();
+            for l in 0..4 {
+                t[l] = h.mul_add(blk[l], t[l]);
+            }
+        }
+        *eta = (t[0] * ok.n[0] + t[1] * ok.n[1]) + (t[2] * ok.n[2] + t[3] * ok.n[3]);
+    }
+}
+
+/// [`eta_row`] in AVX2 registers, four wheels `k` at a time: the same multiply–adds, products
+/// and sums in the same order, so the same bits. (LLVM compiled the portable loop into
+/// two-wide and scalar pieces.)
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn eta_row_avx2(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut [f64]) {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
+        _mm256_hadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd,
+        _mm_unpackhi_pd,
+    };
+    assert!(out.len() == on.len());
+    let hb = h.map(|v| _mm256_set1_pd(v));
+    // `t·N_k` as a vector of the four products, `(t0·n0, t1·n1, t2·n2, t3·n3)`.
+    let products = |ok: &OnBeam| -> __m256d {
+        let blk = |i: usize| -> __m256d {
+            let row = &rows[i][ok.block..ok.block + 4];
+            // SAFETY: `row` has four elements.
+            unsafe { _mm256_loadu_pd(row.as_ptr()) }
+        };
+        let mut t = _mm256_setzero_pd();
+        for (i, hb) in hb.iter().enumerate() {
+            t = _mm256_fmadd_pd(*hb, blk(i), t);
+        }
+        // SAFETY: `n` has four elements.
+        _mm256_mul_pd(t, unsafe { _mm256_loadu_pd(ok.n.as_ptr()) })
+    };
+    let quads = on.len() / 4;
+    for g in 0..quads {
+        let k = 4 * g;
+        let [p, q, r, s] = std::array::from_fn(|j| products(&on[k + j]));
+        // hadd(p, q) = (p0 + p1, q0 + q1, p2 + p3, q2 + q3), likewise (r, s); the halves'
+        // sum is ((p0 + p1) + (p2 + p3), …) in wheel order: the reduction of `eta_row`.
+        let (pq, rs) = (_mm256_hadd_pd(p, q), _mm256_hadd_pd(r, s));
+        let v = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(pq, rs),
+            _mm256_permute2f128_pd::<0x31>(pq, rs),
+        );
+        let dst = &mut out[k..k + 4];
+        // SAFETY: `dst` has four elements.
+        unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), v) };
+    }
+    for (eta, ok) in out.iter_mut().zip(on).skip(4 * quads) {
+        let p = products(ok);
+        // (p0 + p1, p2 + p3), then their sum.
+        let u = _mm_hadd_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd::<1>(p));
+        *eta = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
     }
 }
 
