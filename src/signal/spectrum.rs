@@ -13,8 +13,11 @@
 //! * One-sided: the bins `0 < k < N_fft/2` carry the energy of their negative-frequency twin
 //!   (factor 2); the DC bin and, for even `N_fft`, the Nyquist bin are not doubled.
 
+use std::cell::RefCell;
+use std::sync::Arc;
+
 use rustfft::num_complex::Complex64;
-use rustfft::FftPlanner;
+use rustfft::{Fft, FftDirection, FftPlanner};
 
 use super::{check_dt, check_signal, Result, SignalError};
 
@@ -241,8 +244,7 @@ pub(crate) fn apply_frequency_response(
         };
         *bin *= h;
     }
-    let mut planner = FftPlanner::<f64>::new();
-    planner.plan_fft_inverse(m).process(&mut spec);
+    planned(m, FftDirection::Inverse).process(&mut spec);
     spec.iter().take(n).map(|c| c.re / m as f64).collect()
 }
 
@@ -255,9 +257,45 @@ pub(crate) fn forward_fft(x: &[f64], w: &[f64], n_fft: usize) -> Vec<Complex64> 
         .chain(std::iter::repeat(Complex64::new(0.0, 0.0)))
         .take(n_fft)
         .collect();
-    let mut planner = FftPlanner::<f64>::new();
-    planner.plan_fft_forward(n_fft).process(&mut buf);
+    planned(n_fft, FftDirection::Forward).process(&mut buf);
     buf
+}
+
+/// FFTs a thread keeps planned (see [`planned`]).
+const PLANS_KEPT: usize = 8;
+
+/// A planned FFT: length, direction, plan.
+type Plan = (usize, FftDirection, Arc<dyn Fft<f64>>);
+
+thread_local! {
+    /// This thread's most recently used plans, newest last.
+    static PLANS: RefCell<Vec<Plan>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The FFT of length `len` in direction `dir`. Planning a length computes its twiddle factors
+/// (sines and cosines) and, for awkward lengths, inner FFTs: more work than transforming one
+/// signal. All metrics of one run transform signals of the run's length, so a thread keeps its
+/// last [`PLANS_KEPT`] plans (a sweep has a new length at every speed, and a plan holds memory
+/// in proportion to its length). Each plan comes from a planner of its own: a `FftPlanner`
+/// that has planned other lengths may pick a different algorithm for this one (it reuses what
+/// it holds), and the last bits of the results would then depend on which runs a thread did
+/// before — on the thread count.
+fn planned(len: usize, dir: FftDirection) -> Arc<dyn Fft<f64>> {
+    PLANS.with(|cell| {
+        let plans = &mut *cell.borrow_mut();
+        if let Some(i) = plans.iter().position(|p| p.0 == len && p.1 == dir) {
+            let plan = plans.remove(i);
+            let fft = Arc::clone(&plan.2);
+            plans.push(plan);
+            return fft;
+        }
+        let fft = FftPlanner::new().plan_fft(len, dir);
+        if plans.len() >= PLANS_KEPT {
+            plans.remove(0);
+        }
+        plans.push((len, dir, Arc::clone(&fft)));
+        fft
+    })
 }
 
 fn one_sided_factor(k: usize, n: usize) -> f64 {
