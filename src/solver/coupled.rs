@@ -818,11 +818,17 @@ impl<'a> CoupledSystem<'a> {
                 .iter()
                 .map(|ob| dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))),
         );
+        // The capacitance's rows are padded with zeros to a multiple of 4 (see
+        // `lu_solve_in_place`).
+        let rs = r.next_multiple_of(4);
         ws.cap.clear();
-        ws.cap.extend_from_slice(&ws.eta);
+        ws.cap.resize(r * rs, 0.0);
+        for (row, eta) in ws.cap.chunks_exact_mut(rs).zip(ws.eta.chunks_exact(r)) {
+            row[..r].copy_from_slice(eta);
+        }
         ws.zy.clear();
         for (w, ob) in ws.on.iter().enumerate() {
-            ws.cap[w * r + w] += 1.0;
+            ws.cap[w * rs + w] += 1.0;
             let mut zy = ws.py[w];
             for &(l, g) in &self.g_same[ob.wheel] {
                 let li = ws.on_index[l];
@@ -831,14 +837,14 @@ impl<'a> CoupledSystem<'a> {
                 }
                 let f = ob.kappa * g;
                 zy -= f * ws.py[li];
-                let (cap, eta) = (&mut ws.cap[w * r..w * r + r], &ws.eta[li * r..li * r + r]);
+                let (cap, eta) = (&mut ws.cap[w * rs..w * rs + r], &ws.eta[li * r..li * r + r]);
                 for (cv, ev) in cap.iter_mut().zip(eta) {
                     *cv -= f * ev;
                 }
             }
             ws.zy.push(zy);
         }
-        lu_solve_in_place(&mut ws.cap, &mut ws.zy, r);
+        lu_solve_in_place(&mut ws.cap, &mut ws.zy, r, rs);
         // u₊ = y − A⁻¹·(U·s). U·s is zero before the DOFs of the rearmost wheel on the beam,
         // so the forward sweep starts there (the rows before would only compute zeros).
         ws.corr.fill(0.0);
@@ -1079,46 +1085,59 @@ impl Probe {
 /// Solves the dense `r × r` system `A·x = b` in place by LU with partial pivoting
 /// (`b` becomes `x`). `r` is the number of wheels on the modelled track (≤ a few dozen).
 /// Each elimination scales by the pivot's reciprocal and rounds every multiply–add once.
+///
+/// `a` is stored by rows of stride `rs`, a multiple of 4 with zeros after column `r`, so that
+/// a row update is whole 4-wide multiply–adds with no remainder loop: it starts at the
+/// multiple of 4 at or before column `k + 1` and runs to the padded end. The columns before
+/// `k + 1` that this also updates are no longer read (the pivot search and the back
+/// substitution read columns after `k`), so every value used, and the result, is that of an
+/// update of columns `k + 1 … r − 1` alone, bit for bit.
 #[inline(always)]
-fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize) {
-    assert!(a.len() == r * r && b.len() == r);
+fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
+    assert!(rs % 4 == 0 && rs >= r && a.len() == r * rs && b.len() == r);
     for k in 0..r {
         let mut p = k;
-        let mut best = a[k * r + k].abs();
+        let mut best = a[k * rs + k].abs();
         for i in k + 1..r {
-            let v = a[i * r + k].abs();
+            let v = a[i * rs + k].abs();
             if v > best {
                 best = v;
                 p = i;
             }
         }
         if p != k {
-            let (top, bottom) = a.split_at_mut(p * r);
-            top[k * r..k * r + r].swap_with_slice(&mut bottom[..r]);
+            let (top, bottom) = a.split_at_mut(p * rs);
+            top[k * rs..k * rs + rs].swap_with_slice(&mut bottom[..rs]);
             b.swap(k, p);
         }
-        let (head, tail) = a.split_at_mut((k + 1) * r);
-        let pivot_row = &head[k * r + k + 1..k * r + r];
-        let inv = 1.0 / head[k * r + k];
+        let (head, tail) = a.split_at_mut((k + 1) * rs);
+        let from = (k + 1) / 4 * 4;
+        let pivot_row = &head[k * rs..k * rs + rs];
+        let inv = 1.0 / pivot_row[k];
         let (bk, b_tail) = {
             let (bh, bt) = b.split_at_mut(k + 1);
             (bh[k], bt)
         };
-        for (row, bi) in tail.chunks_exact_mut(r).zip(b_tail.iter_mut()) {
+        for (row, bi) in tail.chunks_exact_mut(rs).zip(b_tail.iter_mut()) {
             let f = -(row[k] * inv);
-            for (x, &y) in row[k + 1..].iter_mut().zip(pivot_row) {
-                *x = f.mul_add(y, *x);
+            for (x, y) in row[from..]
+                .chunks_exact_mut(4)
+                .zip(pivot_row[from..].chunks_exact(4))
+            {
+                for l in 0..4 {
+                    x[l] = f.mul_add(y[l], x[l]);
+                }
             }
             *bi = f.mul_add(bk, *bi);
         }
     }
     for k in (0..r).rev() {
-        let row = &a[k * r + k + 1..k * r + r];
+        let row = &a[k * rs + k + 1..k * rs + r];
         let mut s = b[k];
         for (&akj, &bj) in row.iter().zip(&b[k + 1..]) {
             s = (-akj).mul_add(bj, s);
         }
-        b[k] = s / a[k * r + k];
+        b[k] = s / a[k * rs + k];
     }
 }
 
