@@ -804,11 +804,18 @@ pub struct FusedPair {
     bw: usize,
     runs: Vec<Run>,
     /// Distinct row pairs: `m` coefficients of `A[i][i−H] … A[i][i+H]` padded with zeros to a
-    /// multiple of 4, then the same `m` of `B`, for a run of half-width `H`.
-    pool: Vec<f64>,
+    /// multiple of 4, then the same `m` of `B`, for a run of half-width `H`. Stored in cache
+    /// lines, so that every pair (a multiple of 8 values) starts on one and no 4-wide load of
+    /// a coefficient straddles two lines.
+    pool: Vec<Line>,
     /// Per row, where its pair starts in `pool`.
     row_at: Vec<usize>,
 }
+
+/// Eight values on one 64-byte cache line.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Line([f64; 8]);
 
 /// `out_j = A_j·x + B_j·y` over the rows of one run of half-width `h`: `n` coefficients per
 /// row, the `2h + 1` of the band followed by zeros up to a multiple of 4, so that both dot
@@ -1012,6 +1019,12 @@ impl FusedPair {
                 row_at.push(at);
             }
         }
+        // Each pair holds 2·padded_row(h) values, a multiple of 8: whole lines.
+        debug_assert!(pool.len() % 8 == 0);
+        let pool = pool
+            .chunks_exact(8)
+            .map(|c| Line(c.try_into().expect("eight values")))
+            .collect();
         Self {
             n,
             bw,
@@ -1019,6 +1032,13 @@ impl FusedPair {
             pool,
             row_at,
         }
+    }
+
+    /// The pool's values in order.
+    fn pool(&self) -> &[f64] {
+        // SAFETY: `Line` is `repr(C)` over `[f64; 8]`: 64 bytes, no padding, so the lines are
+        // `8 · len` contiguous, initialised `f64`s.
+        unsafe { std::slice::from_raw_parts(self.pool.as_ptr().cast::<f64>(), self.pool.len() * 8) }
     }
 
     /// Padding each input vector needs on both sides: the half-bandwidth plus one (a row's
@@ -1048,7 +1068,7 @@ impl FusedPair {
             let at = &self.row_at[r.start..r.end];
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
             let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
-            let (o, pool) = (&mut out[r.start..r.end], &self.pool[..]);
+            let (o, pool) = (&mut out[r.start..r.end], self.pool());
             #[cfg(target_arch = "x86_64")]
             if crate::numeric::has_avx2_fma() {
                 // SAFETY: the CPU supports AVX2 and FMA, checked on the line above; `pool` and
@@ -1078,7 +1098,7 @@ impl FusedPair {
             let at = &self.row_at[r.start..r.end];
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
             let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
-            mul2_run(m, &self.pool, at, x, y, &mut out[r.start..r.end]);
+            mul2_run(m, self.pool(), at, x, y, &mut out[r.start..r.end]);
         }
     }
 }
