@@ -438,7 +438,11 @@ impl<'a> CoupledSystem<'a> {
     /// reassociates nor fuses unless asked to; the kernels fix their summation order and ask
     /// for every fused multiply–add with `f64::mul_add`, which rounds once on any CPU — in a
     /// library routine where there is no FMA), so the results are the same bit for bit on any
-    /// x86-64 machine; `avx2_run_equals_portable_run` checks it.
+    /// x86-64 machine; `avx2_run_equals_portable_run` checks it. Two kernels, the fused M/C
+    /// product and the capacitance rows η, are written with AVX2 intrinsics and chosen at run
+    /// time in both loops, so that test does not see their portable versions: their own tests
+    /// (`fused_product_avx2_equals_portable_bit_for_bit`,
+    /// `avx2_eta_row_equals_portable_bit_for_bit`) compare the two bit for bit.
     ///
     /// # Safety
     /// The CPU must support AVX2 and FMA.
@@ -1145,6 +1149,43 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
 mod tests {
     use super::*;
     use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+
+    /// The AVX2 capacitance rows must give the portable rows' bits, for a count of wheels on
+    /// the beam that is and one that is not a multiple of four. (The time-loop test below
+    /// cannot see this kernel: both of its loops call the AVX2 kernels where the CPU has
+    /// them, as for the fused product, whose kernels `fe::band` tests the same way.)
+    #[test]
+    fn avx2_eta_row_equals_portable_bit_for_bit() {
+        if !crate::numeric::has_avx2_fma() {
+            return;
+        }
+        let nr = 40;
+        let table: Vec<f64> = (0..nr * nr)
+            .map(|i| ((i * 7919) % 1013) as f64 * 1.37e-9 - 6.1e-7)
+            .collect();
+        let wheel = |k: usize| OnBeam {
+            wheel: k,
+            block: (5 * k + 3) % (nr - 4),
+            slots: [0; 4],
+            n: std::array::from_fn(|j| 0.1 + 0.37 * ((k + j) % 5) as f64),
+            h: std::array::from_fn(|j| 1.1e8 * (1.0 + 0.3 * ((2 * k + j) % 3) as f64) - 3.0e7),
+            kappa: 0.0,
+            beta: 0.0,
+        };
+        for count in [7, 12] {
+            let on: Vec<OnBeam> = (0..count).map(wheel).collect();
+            for a in &on {
+                let rows: [&[f64]; 4] =
+                    std::array::from_fn(|i| &table[(a.block + i) * nr..(a.block + i + 1) * nr]);
+                let (mut fast, mut portable) = (vec![0.0; count], vec![0.0; count]);
+                // SAFETY: AVX2 support was checked above.
+                unsafe { eta_row_avx2(rows, &a.h, &on, &mut fast) };
+                eta_row(rows, &a.h, &on, &mut portable);
+                let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fast), bits(&portable), "{count} wheels");
+            }
+        }
+    }
 
     /// The AVX2 copy of the time loop must give the portable loop's results bit for bit, or
     /// results would depend on the machine that ran them.
