@@ -791,13 +791,13 @@ mod tests {
 /// [`LdlBand`], rows are grouped into runs of half-width `min(3, b)` or `b` by the reach of
 /// their non-zeros (3 on rail-only approaches), and the exact zeros outside are skipped.
 ///
-/// **Rows are stored once per distinct content.** On a uniform mesh most rows repeat: every
-/// rail-deflection row of an approach has the same coefficients, and so on, so a track model
-/// of several hundred rows has a few dozen distinct ones. Each row points into a pool of the
-/// distinct `(A row, B row)` pairs, which stays in the first-level cache; the full rows did
-/// not (114 KB for the 0.5 m benchmark mesh) and came from the second level every step. The
-/// coefficients and the order of operations are unchanged, so the product is the same bit
-/// for bit.
+/// **Rows are stored once per distinct content** (compared bit for bit). On a uniform stretch
+/// of mesh rows repeat: every rail-deflection row of an approach has the same coefficients.
+/// A span's rows do not, as its element lengths come from node coordinates and differ in the
+/// last bits; the 0.5 m benchmark mesh has 204 distinct rows of 444, so the product reads
+/// 52 KB of coefficients a step instead of 114 KB. Each row points into a pool of the
+/// distinct `(A row, B row)` pairs. The coefficients and the order of operations are
+/// unchanged, so the product is the same bit for bit.
 #[derive(Debug, Clone)]
 pub struct FusedPair {
     n: usize,

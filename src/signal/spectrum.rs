@@ -276,10 +276,11 @@ thread_local! {
 /// (sines and cosines) and, for awkward lengths, inner FFTs: more work than transforming one
 /// signal. All metrics of one run transform signals of the run's length, so a thread keeps its
 /// last [`PLANS_KEPT`] plans (a sweep has a new length at every speed, and a plan holds memory
-/// in proportion to its length). Each plan comes from a planner of its own: a `FftPlanner`
-/// that has planned other lengths may pick a different algorithm for this one (it reuses what
-/// it holds), and the last bits of the results would then depend on which runs a thread did
-/// before — on the thread count.
+/// in proportion to its length). Each plan comes from a planner of its own, so it is exactly
+/// the plan every call made before plans were kept: with one planner per thread, whose
+/// choices can draw on what it already holds, an `assess` gave FTA band levels that differed
+/// from the earlier build's in the 15th digit (not reduced to a unit case), and results must
+/// not depend on which runs a thread happened to do before.
 fn planned(len: usize, dir: FftDirection) -> Arc<dyn Fft<f64>> {
     PLANS.with(|cell| {
         let plans = &mut *cell.borrow_mut();
@@ -308,4 +309,59 @@ fn one_sided_factor(k: usize, n: usize) -> f64 {
 
 fn frequency_axis(half: usize, df: f64) -> Vec<f64> {
     (0..=half).map(|k| k as f64 * df).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn signal(n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| (i as f64 * 0.013).sin() + 0.1 * (i as f64 * 0.41).cos())
+            .collect()
+    }
+
+    fn bits(v: &[Complex64]) -> Vec<(u64, u64)> {
+        v.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
+    }
+
+    /// The transform with a planner made for it alone (what every call did before plans were
+    /// kept).
+    fn fresh(x: &[f64]) -> Vec<Complex64> {
+        let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+        FftPlanner::<f64>::new()
+            .plan_fft_forward(x.len())
+            .process(&mut buf);
+        buf
+    }
+
+    /// A kept plan gives the bits of a plan made afresh, forward and inverse, whatever the
+    /// thread planned before: the lengths of a sweep's runs (one record per speed and the power
+    /// of two ≥ 2n of its zero-padded filters), primes, powers of two in rising order, in
+    /// order and again in reverse, so that most are served from the kept plans.
+    #[test]
+    fn kept_plans_give_the_bits_of_fresh_ones() {
+        let lengths: Vec<usize> = [2.0_f64, 6.0, 14.0, 22.0, 38.0, 44.0, 62.0, 94.0, 110.0]
+            .iter()
+            .map(|v| (325.0 / v * 1000.0) as usize % 40_000 + 1_100)
+            .flat_map(|n| [n, (2 * n).next_power_of_two(), 1_000])
+            // Primes and large prime factors (Rader's and Bluestein's algorithms, whose inner
+            // FFTs a planner shares).
+            .chain([7_919, 10_007, 2 * 4_999, 3 * 3_323, 20_011])
+            // Powers of two in rising order (a planner may build one from the one before).
+            .chain((6..=18).map(|k| 1 << k))
+            .chain([3_000, 6_000, 12_000, 24_000, 48_000])
+            .collect();
+        for &n in lengths.iter().chain(lengths.iter().rev()) {
+            let x = signal(n);
+            let mut kept = forward_fft(&x, &vec![1.0; n], n);
+            let mut reference = fresh(&x);
+            assert_eq!(bits(&kept), bits(&reference), "forward, n = {n}");
+            planned(n, FftDirection::Inverse).process(&mut kept);
+            FftPlanner::<f64>::new()
+                .plan_fft_inverse(n)
+                .process(&mut reference);
+            assert_eq!(bits(&kept), bits(&reference), "inverse, n = {n}");
+        }
+    }
 }
