@@ -1,6 +1,7 @@
 //! Speed benchmark of the coupled solver (issue 3): the 10-coach LHB train at 44 m/s over the
 //! 25.28 m span of the seed inventory on track R2, dt = 1 ms, for element lengths 1, 0.5 and
-//! 0.25 m. Prints wall time, steps, µs per step, steps per second and the DOF counts.
+//! 0.25 m. Prints wall time, steps, µs per step, steps per second, the DOF counts and
+//! the distinct rows the fused M/C product stores.
 //!
 //! Run: `cargo bench --bench coupled_step` (release profile; single thread). Results are
 //! recorded in docs/performance.md. A speed target belongs here, never in a timed test.
@@ -17,6 +18,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use spancheck::fe::band::FusedPair;
 use spancheck::fe::Structure;
 use spancheck::model::inventory;
 use spancheck::solver::coupled::CoupledSystem;
@@ -62,7 +64,7 @@ fn main() {
         gamma: 0.5,
     };
     println!(
-        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12} {:>12} {:>20}",
+        "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>10} {:>12} {:>12} {:>20} {:>9}",
         "elem [m]",
         "n_s",
         "n_v",
@@ -72,7 +74,8 @@ fn main() {
         "µs/step",
         "steps/s",
         "cpu µs/step",
-        "peak w [m]"
+        "peak w [m]",
+        "M/C rows"
     );
     for h in lengths {
         let mut b = bridge.clone();
@@ -98,8 +101,10 @@ fn main() {
             peak = r.max_midspan_displacement_m();
         }
         let (ns, nv) = sys.dofs();
+        // Distinct rows the fused M/C product stores (see `FusedPair`).
+        let mc_rows = FusedPair::new(&s.mass, &s.damping).distinct_rows();
         println!(
-            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>12.2} {:>20.13e}",
+            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>12.2} {:>20.13e} {:>9}",
             h,
             ns,
             nv,
@@ -109,7 +114,8 @@ fn main() {
             best / steps as f64 * 1e6,
             steps as f64 / best,
             best_cpu / steps as f64 * 1e6,
-            peak
+            peak,
+            mc_rows
         );
     }
 }

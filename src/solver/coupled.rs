@@ -796,8 +796,6 @@ impl<'a> CoupledSystem<'a> {
         // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements.
         ws.eta.clear();
         ws.eta.resize(r * r, 0.0);
-        // As t·N_k with t = Σ_i h_a[i]·R[e_a + i, e_k …]: four 4-wide multiply–adds over
-        // contiguous table rows and one 4-term dot.
         #[cfg(target_arch = "x86_64")]
         let avx2 = crate::numeric::has_avx2_fma();
         for (a, oa) in ws.on.iter().enumerate() {
