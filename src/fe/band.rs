@@ -726,7 +726,7 @@ mod tests {
             let y = pad((0..n).map(|i| (i as f64 * 0.9).cos() * 1e3).collect());
             let (mut fast, mut portable) = (vec![0.0; n], vec![0.0; n]);
             p.mul2(&x, &y, &mut fast);
-            p.mul2_portable(&x, &y, &mut portable);
+            p.mul2_with(false, &x, &y, &mut portable);
             let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&fast), bits(&portable), "n = {n}");
         }
@@ -1061,18 +1061,34 @@ impl FusedPair {
     /// offset `b` and zeros in the padding.
     #[inline(always)]
     pub fn mul2(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = crate::numeric::has_avx2_fma();
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        self.mul2_with(avx2, x_pad, y_pad, out);
+    }
+
+    /// [`FusedPair::mul2`] with the AVX2 kernel where `avx2` is set (and the CPU has it) and the
+    /// portable one otherwise; the two give the same bits.
+    #[inline(always)]
+    fn mul2_with(&self, avx2: bool, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = avx2 && crate::numeric::has_avx2_fma();
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = avx2;
         let p = self.padding();
         assert!(x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n);
+        let pool = self.pool();
         for r in &self.runs {
             let m = padded_row(r.width);
             let at = &self.row_at[r.start..r.end];
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
             let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
-            let (o, pool) = (&mut out[r.start..r.end], self.pool());
+            let o = &mut out[r.start..r.end];
             #[cfg(target_arch = "x86_64")]
-            if crate::numeric::has_avx2_fma() {
-                // SAFETY: the CPU supports AVX2 and FMA, checked on the line above; `pool` and
-                // `at` are this pair's.
+            if avx2 {
+                // SAFETY: the CPU supports AVX2 and FMA (checked above); `pool` and `at` are
+                // this pair's.
                 if unsafe { mul2_run_avx2(m, pool, at, x, y, o) } {
                     continue;
                 }
@@ -1086,19 +1102,6 @@ impl FusedPair {
                 20 => mul2_run(20, pool, at, x, y, o),
                 _ => mul2_run(m, pool, at, x, y, o),
             }
-        }
-    }
-
-    /// [`FusedPair::mul2`] with the portable kernel only (to check the AVX2 one against).
-    #[cfg(test)]
-    fn mul2_portable(&self, x_pad: &[f64], y_pad: &[f64], out: &mut [f64]) {
-        let p = self.padding();
-        for r in &self.runs {
-            let m = padded_row(r.width);
-            let at = &self.row_at[r.start..r.end];
-            let window = p + r.start - r.width..p + r.end + m - r.width - 1;
-            let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
-            mul2_run(m, self.pool(), at, x, y, &mut out[r.start..r.end]);
         }
     }
 }
