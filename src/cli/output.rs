@@ -169,7 +169,9 @@ pub(crate) fn write_csvs(results: &AssessResults, out: &Path) -> anyhow::Result<
 }
 
 /// Writes a file through a temporary sibling and a rename, so that no truncated file is ever
-/// left under the final name.
+/// left under the final name: the data are flushed to the disk (`fsync`) before the rename,
+/// so that after a crash or power loss the name holds either the old file or the whole new
+/// one, and a failed write removes its temporary file.
 pub(crate) fn write_atomically(
     path: &Path,
     f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
@@ -184,17 +186,27 @@ pub(crate) fn write_atomically(
         source,
     })?;
     let mut w = std::io::BufWriter::new(file);
-    f(&mut w)
+    let written = f(&mut w)
         .and_then(|()| w.flush())
-        .map_err(|source| Error::Io {
+        .and_then(|()| w.get_ref().sync_all());
+    drop(w);
+    if let Err(source) = written {
+        // Best effort: the write error is the one to report.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::Io {
             action: "write",
-            path: tmp.clone(),
+            path: tmp,
             source,
-        })?;
-    std::fs::rename(&tmp, path).map_err(|source| Error::Io {
-        action: "rename into",
-        path: path.to_path_buf(),
-        source,
+        }
+        .into());
+    }
+    std::fs::rename(&tmp, path).map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::Io {
+            action: "rename into",
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
     Ok(())
 }
@@ -248,5 +260,37 @@ impl SignoffArgs {
             }
         }
         Ok(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_atomically;
+    use std::io::Write;
+
+    /// A write that fails part-way leaves neither the final file nor its temporary sibling,
+    /// and an existing file under the name is kept; a write that succeeds replaces it whole.
+    #[test]
+    fn failed_write_leaves_no_file_and_keeps_the_old_one() {
+        let dir = std::env::temp_dir().join(format!("spancheck-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("results.json");
+        let tmp = dir.join("results.json.tmp");
+        let failing = |w: &mut std::io::BufWriter<std::fs::File>| {
+            w.write_all(b"{\"partial\": ")?;
+            Err(std::io::Error::other("disk full"))
+        };
+        let err = write_atomically(&path, failing).unwrap_err();
+        assert!(format!("{err:#}").contains("disk full"), "{err:#}");
+        assert!(!path.exists() && !tmp.exists());
+
+        write_atomically(&path, |w| w.write_all(b"old")).unwrap();
+        assert!(write_atomically(&path, failing).is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        assert!(!tmp.exists());
+        write_atomically(&path, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new");
+        assert!(!tmp.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
