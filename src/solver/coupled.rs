@@ -898,31 +898,44 @@ fn eta_row(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut [f64]) {
 #[inline]
 unsafe fn eta_row_avx2(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut [f64]) {
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
+        _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
         _mm256_hadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
         _mm256_setzero_pd, _mm256_storeu_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd,
         _mm_unpackhi_pd,
     };
     assert!(out.len() == on.len());
     let hb = h.map(|v| _mm256_set1_pd(v));
-    // `t·N_k` as a vector of the four products, `(t0·n0, t1·n1, t2·n2, t3·n3)`.
-    let products = |ok: &OnBeam| -> __m256d {
-        let blk = |i: usize| -> __m256d {
-            let row = &rows[i][ok.block..ok.block + 4];
-            // SAFETY: `row` has four elements.
-            unsafe { _mm256_loadu_pd(row.as_ptr()) }
-        };
-        let mut t = _mm256_setzero_pd();
-        for (i, hb) in hb.iter().enumerate() {
-            t = _mm256_fmadd_pd(*hb, blk(i), t);
-        }
-        // SAFETY: `n` has four elements.
-        _mm256_mul_pd(t, unsafe { _mm256_loadu_pd(ok.n.as_ptr()) })
-    };
+    let nr = rows[0].len();
+    assert!(rows.iter().all(|r| r.len() == nr));
+    // `t·N_k` as a vector of the four products, `(t0·n0, t1·n1, t2·n2, t3·n3)`. A macro, not
+    // a closure: a closure is a function of its own, which LLVM left out of line in some
+    // builds (a call per pair of wheels, 4 % of the benchmark's instructions).
+    macro_rules! products {
+        ($ok:expr) => {{
+            let ok: &OnBeam = $ok;
+            assert!(ok.block + 4 <= nr, "table block outside its rows");
+            let mut t = _mm256_setzero_pd();
+            for (row, hb) in rows.iter().zip(&hb) {
+                // SAFETY: the four values from `ok.block` lie in the row (asserted above).
+                t = _mm256_fmadd_pd(
+                    *hb,
+                    unsafe { _mm256_loadu_pd(row.as_ptr().add(ok.block)) },
+                    t,
+                );
+            }
+            // SAFETY: `n` has four elements.
+            _mm256_mul_pd(t, unsafe { _mm256_loadu_pd(ok.n.as_ptr()) })
+        }};
+    }
     let quads = on.len() / 4;
     for g in 0..quads {
         let k = 4 * g;
-        let [p, q, r, s] = std::array::from_fn(|j| products(&on[k + j]));
+        let (p, q, r, s) = (
+            products!(&on[k]),
+            products!(&on[k + 1]),
+            products!(&on[k + 2]),
+            products!(&on[k + 3]),
+        );
         // hadd(p, q) = (p0 + p1, q0 + q1, p2 + p3, q2 + q3), likewise (r, s); the halves'
         // sum is ((p0 + p1) + (p2 + p3), …) in wheel order: the reduction of `eta_row`.
         let (pq, rs) = (_mm256_hadd_pd(p, q), _mm256_hadd_pd(r, s));
@@ -934,8 +947,9 @@ unsafe fn eta_row_avx2(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut
         // SAFETY: `dst` has four elements.
         unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), v) };
     }
-    for (eta, ok) in out.iter_mut().zip(on).skip(4 * quads) {
-        let p = products(ok);
+    // (Sliced, not `skip`ped: `Skip::next` stayed a function call per wheel.)
+    for (eta, ok) in out[4 * quads..].iter_mut().zip(&on[4 * quads..]) {
+        let p = products!(ok);
         // (p0 + p1, p2 + p3), then their sum.
         let u = _mm_hadd_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd::<1>(p));
         *eta = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
@@ -943,11 +957,24 @@ unsafe fn eta_row_avx2(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut
 }
 
 /// `put(i, row_i · x)` for the rows of the row-major `n × n` matrix `m`, `n = x.len()`. A
-/// coach's rows ([`COACH_DOFS`]) get a copy with the length known at compile time, so that
-/// [`dot`] unrolls completely; the operations, and so the bits, are the same either way.
+/// coach's rows ([`COACH_DOFS`]) go through [`coach_rows_avx2`] where the CPU has AVX2 (LLVM
+/// compiled their unrolled [`dot`]s into scalar operations), else through a copy with the
+/// length known at compile time, so that [`dot`] unrolls completely; the operations, and so
+/// the bits, are the same every way.
 #[inline(always)]
 fn rows_dot(m: &[f64], x: &[f64], mut put: impl FnMut(usize, f64)) {
     if let Ok(x) = <&[f64; COACH_DOFS]>::try_from(x) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::numeric::has_avx2_fma() {
+            let m: &[f64; COACH_DOFS * COACH_DOFS] = m.try_into().expect("a coach's matrix");
+            let mut out = [0.0; COACH_DOFS];
+            // SAFETY: the CPU supports AVX2 and FMA (checked on the line above).
+            unsafe { coach_rows_avx2(m, x, &mut out) };
+            for (i, &d) in out.iter().enumerate() {
+                put(i, d);
+            }
+            return;
+        }
         for (i, row) in m.chunks_exact(COACH_DOFS).enumerate() {
             let row: &[f64; COACH_DOFS] = row.try_into().expect("a coach's row");
             put(i, dot(row, x));
@@ -957,6 +984,66 @@ fn rows_dot(m: &[f64], x: &[f64], mut put: impl FnMut(usize, f64)) {
             put(i, dot(row, x));
         }
     }
+}
+
+/// [`dot`] of each of a coach's rows of `m` with `x`, in AVX2 registers: a row's four lane
+/// sums (lane `k mod 4`, terms in ascending `k`, each entering by one fused multiply–add, the
+/// lanes starting at −0.0) in one register, the two tail terms in its low half, and four rows
+/// reduced side by side as `(s0 + s2) + (s1 + s3)` (lane halves added, then `hadd`): the
+/// operations of [`dot`] in its order, so the same bits
+/// (`avx2_coach_rows_equal_portable_bit_for_bit`).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn coach_rows_avx2(
+    m: &[f64; COACH_DOFS * COACH_DOFS],
+    x: &[f64; COACH_DOFS],
+    out: &mut [f64; COACH_DOFS],
+) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
+        _mm256_hadd_pd, _mm256_insertf128_pd, _mm256_loadu_pd, _mm256_permute2f128_pd,
+        _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_fmadd_pd, _mm_hadd_pd, _mm_loadu_pd,
+        _mm_storeu_pd,
+    };
+    const _: () = assert!(COACH_DOFS == 10, "the kernel is written for 10 DOFs");
+    let xp = x.as_ptr();
+    let (x0, x1, x2) = (
+        _mm256_loadu_pd(xp),
+        _mm256_loadu_pd(xp.add(4)),
+        _mm_loadu_pd(xp.add(8)),
+    );
+    let zero = _mm256_set1_pd(-0.0);
+    // Row i's lane sums; a macro, so that nothing is left out of line.
+    macro_rules! lanes {
+        ($i:expr) => {{
+            let r = m.as_ptr().add($i * COACH_DOFS);
+            let s = _mm256_fmadd_pd(_mm256_loadu_pd(r), x0, zero);
+            let s = _mm256_fmadd_pd(_mm256_loadu_pd(r.add(4)), x1, s);
+            let lo = _mm_fmadd_pd(_mm_loadu_pd(r.add(8)), x2, _mm256_castpd256_pd128(s));
+            _mm256_insertf128_pd::<0>(s, lo)
+        }};
+    }
+    for i in [0, 4] {
+        let (p, q, r, s) = (lanes!(i), lanes!(i + 1), lanes!(i + 2), lanes!(i + 3));
+        // (p0 + p2, p1 + p3, r0 + r2, r1 + r3), likewise for q and s; hadd then gives
+        // ((p0 + p2) + (p1 + p3), (q…), (r…), (s…)).
+        let u = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(p, r),
+            _mm256_permute2f128_pd::<0x31>(p, r),
+        );
+        let w = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(q, s),
+            _mm256_permute2f128_pd::<0x31>(q, s),
+        );
+        _mm256_storeu_pd(out.as_mut_ptr().add(i), _mm256_hadd_pd(u, w));
+    }
+    let (p, q) = (lanes!(8), lanes!(9));
+    let u = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd::<1>(p));
+    let w = _mm_add_pd(_mm256_castpd256_pd128(q), _mm256_extractf128_pd::<1>(q));
+    _mm_storeu_pd(out.as_mut_ptr().add(8), _mm_hadd_pd(u, w));
 }
 
 /// Newmark predictors `ũa = a0·x + a2·ẋ + a3·ẍ`, `ũv = a1·x + a4·ẋ + a5·ẍ`: the old state
@@ -1147,6 +1234,43 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
 mod tests {
     use super::*;
     use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+
+    /// The AVX2 coach rows must give `dot`'s bits, over values of many magnitudes, signed
+    /// zeros and rows whose lane sums are all zero (the time-loop test cannot see this kernel
+    /// either, see below).
+    #[test]
+    fn avx2_coach_rows_equal_portable_bit_for_bit() {
+        if !crate::numeric::has_avx2_fma() {
+            return;
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // Values over many magnitudes, both signs, and some exact zeros of either sign.
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            match seed % 16 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => (u - 0.5) * 10f64.powi((seed % 13) as i32 - 6),
+            }
+        };
+        for case in 0..200 {
+            let m: [f64; COACH_DOFS * COACH_DOFS] = std::array::from_fn(|_| rnd());
+            let mut x: [f64; COACH_DOFS] = std::array::from_fn(|_| rnd());
+            if case % 10 == 0 {
+                x = [0.0; COACH_DOFS]; // every lane sum an exact zero
+            }
+            let mut avx = [0.0; COACH_DOFS];
+            // SAFETY: AVX2 and FMA checked above.
+            unsafe { coach_rows_avx2(&m, &x, &mut avx) };
+            for (i, row) in m.chunks_exact(COACH_DOFS).enumerate() {
+                let portable = dot(row, &x);
+                assert_eq!(avx[i].to_bits(), portable.to_bits(), "case {case} row {i}");
+            }
+        }
+    }
 
     /// The AVX2 capacitance rows must give the portable rows' bits, for a count of wheels on
     /// the beam that is and one that is not a multiple of four. (The time-loop test below
