@@ -34,10 +34,50 @@ pub struct ProfilePoint {
 pub struct Profile {
     x_m: Vec<f64>,
     z_m: Vec<f64>,
-    /// Spline second derivatives at the knots, 1/m.
-    m: Vec<f64>,
     /// `(x0, dx)` when the knots are uniform: O(1) interval lookup.
     uniform: Option<(f64, f64)>,
+    /// Per interval, the terms of [`Profile::eval`] that do not depend on `x`, computed
+    /// once by the same expressions (so the same bits): six of its eleven divisions.
+    seg: Vec<Segment>,
+}
+
+/// The `x`-independent terms of the spline on one interval `[x0, x1]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    x0: f64,
+    x1: f64,
+    m0: f64,
+    m1: f64,
+    h: f64,
+    /// `2h`, `6h`.
+    h2: f64,
+    h6: f64,
+    /// `z0/h − m0·h/6`, `z1/h − m1·h/6`.
+    c0: f64,
+    c1: f64,
+    /// `(z1 − z0)/h`, `(m1 − m0)·h/6`.
+    d1: f64,
+    d2: f64,
+}
+
+impl Segment {
+    fn new(x: [f64; 2], z: [f64; 2], m: [f64; 2]) -> Self {
+        let ([x0, x1], [z0, z1], [m0, m1]) = (x, z, m);
+        let h = x1 - x0;
+        Self {
+            x0,
+            x1,
+            m0,
+            m1,
+            h,
+            h2: 2.0 * h,
+            h6: 6.0 * h,
+            c0: z0 / h - m0 * h / 6.0,
+            c1: z1 / h - m1 * h / 6.0,
+            d1: (z1 - z0) / h,
+            d2: (m1 - m0) * h / 6.0,
+        }
+    }
 }
 
 impl Profile {
@@ -79,11 +119,14 @@ impl Profile {
             });
         }
         let m = natural_spline_second_derivatives(&x_m, &z_m);
+        let seg = (0..x_m.len() - 1)
+            .map(|i| Segment::new([x_m[i], x_m[i + 1]], [z_m[i], z_m[i + 1]], [m[i], m[i + 1]]))
+            .collect();
         Ok(Self {
             x_m,
             z_m,
-            m,
             uniform: None,
+            seg,
         })
     }
 
@@ -233,19 +276,26 @@ impl Profile {
             None => self.x_m.partition_point(|&k| k <= x_m).saturating_sub(1),
         }
         .min(n - 2);
-        let (x0, x1) = (self.x_m[i], self.x_m[i + 1]);
-        let (z0, z1) = (self.z_m[i], self.z_m[i + 1]);
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let h = x1 - x0;
+        let Segment {
+            x0,
+            x1,
+            m0,
+            m1,
+            h,
+            h2,
+            h6,
+            c0,
+            c1,
+            d1,
+            d2,
+        } = self.seg[i];
         let a = x1 - x_m;
         let b = x_m - x0;
+        // The textbook form, `m0·a³/(6h) + m1·b³/(6h) + (z0/h − m0·h/6)·a + (z1/h − m1·h/6)·b`
+        // and its derivatives, with the interval's constants taken from `seg`.
         ProfilePoint {
-            z_m: m0 * a * a * a / (6.0 * h)
-                + m1 * b * b * b / (6.0 * h)
-                + (z0 / h - m0 * h / 6.0) * a
-                + (z1 / h - m1 * h / 6.0) * b,
-            slope: -m0 * a * a / (2.0 * h) + m1 * b * b / (2.0 * h) + (z1 - z0) / h
-                - (m1 - m0) * h / 6.0,
+            z_m: m0 * a * a * a / h6 + m1 * b * b * b / h6 + c0 * a + c1 * b,
+            slope: -m0 * a * a / h2 + m1 * b * b / h2 + d1 - d2,
             curvature_per_m: (m0 * a + m1 * b) / h,
         }
     }
@@ -293,4 +343,58 @@ fn natural_spline_second_derivatives(x: &[f64], z: &[f64]) -> Vec<f64> {
         m[j + 1] = (rhs[j] - upper[j] * m[j + 2]) / diag[j];
     }
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The evaluation with the interval constants kept gives, bit for bit, the textbook
+    /// spline expressions it replaced (uniform and non-uniform knots, inside the intervals
+    /// and on the knots).
+    #[test]
+    fn kept_interval_terms_give_the_textbook_bits() {
+        let n = 200;
+        let z: Vec<f64> = (0..n)
+            .map(|i| 1e-3 * ((i as f64 * 0.37).sin() + 0.3 * (i as f64 * 1.91).cos()))
+            .collect();
+        let uniform = Profile::from_samples(-3.0, 0.25, z.clone()).unwrap();
+        let xs: Vec<f64> = (0..n)
+            .map(|i| i as f64 * 0.3 + 0.01 * (i as f64).sin())
+            .collect();
+        let general = Profile::from_points(xs, z.clone()).unwrap();
+        for p in [&uniform, &general] {
+            let m = natural_spline_second_derivatives(&p.x_m, &p.z_m);
+            let (lo, hi) = (p.x_start_m(), p.x_end_m());
+            for k in 0..=4000 {
+                let x_m = lo + (hi - lo) * k as f64 / 4000.0;
+                let i = match p.uniform {
+                    Some((x0, dx)) => ((x_m - x0) / dx).floor().max(0.0) as usize,
+                    None => p.x_m.partition_point(|&k| k <= x_m).saturating_sub(1),
+                }
+                .min(n - 2);
+                let (x0, x1) = (p.x_m[i], p.x_m[i + 1]);
+                let (z0, z1) = (p.z_m[i], p.z_m[i + 1]);
+                let (m0, m1) = (m[i], m[i + 1]);
+                let h = x1 - x0;
+                let a = x1 - x_m;
+                let b = x_m - x0;
+                let z_m = m0 * a * a * a / (6.0 * h)
+                    + m1 * b * b * b / (6.0 * h)
+                    + (z0 / h - m0 * h / 6.0) * a
+                    + (z1 / h - m1 * h / 6.0) * b;
+                let slope = -m0 * a * a / (2.0 * h) + m1 * b * b / (2.0 * h) + (z1 - z0) / h
+                    - (m1 - m0) * h / 6.0;
+                let curvature = (m0 * a + m1 * b) / h;
+                let got = p.eval(x_m);
+                assert_eq!(got.z_m.to_bits(), z_m.to_bits(), "z at {x_m}");
+                assert_eq!(got.slope.to_bits(), slope.to_bits(), "slope at {x_m}");
+                assert_eq!(
+                    got.curvature_per_m.to_bits(),
+                    curvature.to_bits(),
+                    "at {x_m}"
+                );
+            }
+        }
+    }
 }
