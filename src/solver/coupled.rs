@@ -1183,6 +1183,19 @@ impl Probe {
 /// update of columns `k + 1 … r − 1` alone, bit for bit.
 #[inline(always)]
 fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = crate::numeric::has_avx2_fma();
+    lu_solve_with(a, b, r, rs, avx2);
+}
+
+/// [`lu_solve_in_place`], its row updates through [`Elimination::rows_avx2`] where `avx2` is
+/// set (and the CPU has it); the two give the same bits.
+#[inline(always)]
+fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = avx2 && crate::numeric::has_avx2_fma();
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = avx2;
     assert!(rs % 4 == 0 && rs >= r && a.len() == r * rs && b.len() == r);
     for k in 0..r {
         let mut p = k;
@@ -1202,11 +1215,48 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
         let (head, tail) = a.split_at_mut((k + 1) * rs);
         let from = (k + 1) / 4 * 4;
         let pivot_row = &head[k * rs..k * rs + rs];
-        let inv = 1.0 / pivot_row[k];
         let (bk, b_tail) = {
             let (bh, bt) = b.split_at_mut(k + 1);
             (bh[k], bt)
         };
+        let step = Elimination {
+            k,
+            from,
+            inv: 1.0 / pivot_row[k],
+            bk,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if avx2 && rs - from <= 16 {
+            // SAFETY: the CPU supports AVX2 and FMA (checked before the loop).
+            unsafe { step.rows_avx2(pivot_row, tail, b_tail, rs) };
+            continue;
+        }
+        step.rows(pivot_row, tail, b_tail, rs);
+    }
+    for k in (0..r).rev() {
+        let row = &a[k * rs + k + 1..k * rs + r];
+        let mut s = b[k];
+        for (&akj, &bj) in row.iter().zip(&b[k + 1..]) {
+            s = (-akj).mul_add(bj, s);
+        }
+        b[k] = s / a[k * rs + k];
+    }
+}
+
+/// One elimination step `k` of [`lu_solve_in_place`]: every row below the pivot row gets
+/// `row −= (row[k]/pivot)·pivot_row` from column `from` (a multiple of 4) on, and its
+/// right-hand side the same, each update one fused multiply–add `f·y + x`, `f = −(row[k]·inv)`.
+struct Elimination {
+    k: usize,
+    from: usize,
+    inv: f64,
+    bk: f64,
+}
+
+impl Elimination {
+    #[inline(always)]
+    fn rows(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
+        let Self { k, from, inv, bk } = *self;
         for (row, bi) in tail.chunks_exact_mut(rs).zip(b_tail.iter_mut()) {
             let f = -(row[k] * inv);
             for (x, y) in row[from..]
@@ -1220,13 +1270,42 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
             *bi = f.mul_add(bk, *bi);
         }
     }
-    for k in (0..r).rev() {
-        let row = &a[k * rs + k + 1..k * rs + r];
-        let mut s = b[k];
-        for (&akj, &bj) in row.iter().zip(&b[k + 1..]) {
-            s = (-akj).mul_add(bj, s);
+
+    /// [`Elimination::rows`] with the pivot row's (at most four) 4-wide pieces held in
+    /// registers for all the rows below: the same multiply–adds, so the same bits (LLVM
+    /// reloaded the pivot row for every row, through a loop of zipped chunks).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn rows_avx2(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
+        use std::arch::x86_64::{
+            _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+        };
+        let Self { k, from, inv, bk } = *self;
+        let pieces = (rs - from) / 4;
+        assert!(pivot_row.len() == rs && (rs - from) % 4 == 0 && pieces <= 4 && k < rs);
+        let mut y = [_mm256_setzero_pd(); 4];
+        for (c, yc) in y.iter_mut().enumerate().take(pieces) {
+            // SAFETY: `from + 4·c + 4 <= rs`, the row's length (asserted).
+            *yc = unsafe { _mm256_loadu_pd(pivot_row.as_ptr().add(from + 4 * c)) };
         }
-        b[k] = s / a[k * rs + k];
+        for (row, bi) in tail.chunks_exact_mut(rs).zip(b_tail.iter_mut()) {
+            let f = -(row[k] * inv);
+            let fb = _mm256_set1_pd(f);
+            let x = row.as_mut_ptr();
+            for (c, &yc) in y.iter().enumerate() {
+                if c < pieces {
+                    // SAFETY: as above, for this row of length `rs`.
+                    unsafe {
+                        let at = x.add(from + 4 * c);
+                        _mm256_storeu_pd(at, _mm256_fmadd_pd(fb, yc, _mm256_loadu_pd(at)));
+                    }
+                }
+            }
+            *bi = f.mul_add(bk, *bi);
+        }
     }
 }
 
@@ -1234,6 +1313,40 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
 mod tests {
     use super::*;
     use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+
+    /// The LU's AVX2 row updates give the portable updates' bits, with and without row
+    /// swaps, for sizes that are and are not multiples of 4.
+    #[test]
+    fn avx2_lu_equals_portable_bit_for_bit() {
+        if !crate::numeric::has_avx2_fma() {
+            return;
+        }
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for r in [1_usize, 3, 4, 5, 8, 13, 14, 16] {
+            for dominant in [true, false] {
+                let rs = r.next_multiple_of(4);
+                let mut a = vec![0.0; r * rs];
+                for i in 0..r {
+                    for j in 0..r {
+                        a[i * rs + j] = rnd() + if dominant && i == j { 4.0 } else { 0.0 };
+                    }
+                }
+                let b: Vec<f64> = (0..r).map(|_| rnd()).collect();
+                let (mut a1, mut b1, mut a2, mut b2) = (a.clone(), b.clone(), a, b);
+                lu_solve_with(&mut a1, &mut b1, r, rs, false);
+                lu_solve_with(&mut a2, &mut b2, r, rs, true);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&b1), bits(&b2), "r = {r}, dominant = {dominant}");
+                assert_eq!(bits(&a1), bits(&a2), "r = {r}, dominant = {dominant}");
+            }
+        }
+    }
 
     /// The AVX2 coach rows must give `dot`'s bits, over values of many magnitudes, signed
     /// zeros and rows whose lane sums are all zero (the time-loop test cannot see this kernel
