@@ -317,10 +317,38 @@ fn forward_cols<const W: usize>(coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
     // Row j is written and row j + W read in the same pass: cells let both be iterated
     // without index checks.
     let cells = std::cell::Cell::from_mut(&mut xs[..]).as_slice_of_cells();
-    for ((c, &d), (out, fresh)) in coef
+    // Whole groups of W rows with the pending rows in a ring `r` that rotates instead of
+    // shifting: at row `t` of a group, `r[t]` is the row being finished, `r[(t + i) % W]` the
+    // row `i` below it; each update lands in place, and the finished row's slot takes the
+    // fresh row, so no value moves between registers (a shift costs `W` moves a row). After
+    // a whole group the ring is back in order. The operations are those of `Window::apply`.
+    let whole = m / W * W;
+    if whole > 0 {
+        let mut r = [0.0_f64; 8];
+        r[0] = near;
+        p.store(|k, v| r[1 + k] = v);
+        for ((cg, dg), (out, fresh)) in coef[..whole * W]
+            .chunks_exact(W * W)
+            .zip(dinv[..whole].chunks_exact(W))
+            .zip(cells.chunks_exact(W).zip(cells[W..].chunks_exact(W)))
+        {
+            for t in 0..W {
+                let c = &cg[t * W..t * W + W];
+                let y = r[t];
+                out[t].set(y * dg[t]);
+                for i in 1..W {
+                    r[(t + i) % W] = c[i - 1].mul_add(y, r[(t + i) % W]);
+                }
+                r[t] = c[W - 1].mul_add(y, fresh[t].get());
+            }
+        }
+        near = r[0];
+        p = Window::<W>::load(|k| r[1 + k]);
+    }
+    for ((c, &d), (out, fresh)) in coef[whole * W..]
         .chunks_exact(W)
-        .zip(dinv)
-        .zip(cells.iter().zip(&cells[W..]))
+        .zip(&dinv[whole..])
+        .zip(cells[whole..].iter().zip(&cells[whole + W..]))
     {
         let y = near;
         out.set(y * d);
@@ -421,7 +449,38 @@ fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
     let mut near = xs[W + m - 1];
     let mut p = Window::<W>::load(|k| xs[W + m - 2 - k]);
     let cells = std::cell::Cell::from_mut(&mut xs[..]).as_slice_of_cells();
-    for (c, (out, fresh)) in coef.chunks_exact(W).zip(cells[W..].iter().zip(cells)).rev() {
+    // Whole groups of W rows from the last one down, with the ring of `forward_cols`; the
+    // rows below the lowest whole group go one by one.
+    let rest = m % W;
+    if m >= W {
+        let mut r = [0.0_f64; 8];
+        r[0] = near;
+        p.store(|k, v| r[1 + k] = v);
+        let groups = coef[rest * W..].chunks_exact(W * W).zip(
+            cells[W + rest..]
+                .chunks_exact(W)
+                .zip(cells[rest..].chunks_exact(W)),
+        );
+        for (cg, (out, fresh)) in groups.rev() {
+            for t in 0..W {
+                let row = W - 1 - t;
+                let c = &cg[row * W..row * W + W];
+                let x = r[t];
+                out[row].set(x);
+                for i in 1..W {
+                    r[(t + i) % W] = c[i - 1].mul_add(x, r[(t + i) % W]);
+                }
+                r[t] = c[W - 1].mul_add(x, fresh[row].get());
+            }
+        }
+        near = r[0];
+        p = Window::<W>::load(|k| r[1 + k]);
+    }
+    for (c, (out, fresh)) in coef[..rest * W]
+        .chunks_exact(W)
+        .zip(cells[W..W + rest].iter().zip(&cells[..rest]))
+        .rev()
+    {
         let x = near;
         out.set(x);
         near = p.apply(c, x, fresh.get());
@@ -651,26 +710,44 @@ mod tests {
     }
 
     /// The register-window kernels and the in-memory ones used for bands wider than 8 claim
-    /// the same operations in the same order: the same bits, for both sweeps and two widths.
+    /// the same operations in the same order: the same bits, for both sweeps, every width the
+    /// kernels take, and run lengths below, at and around multiples of the width (the ring
+    /// of whole groups and the rows after them).
     #[test]
     fn window_kernels_equal_memory_kernels_bit_for_bit() {
         fn case<const W: usize>() {
-            let m = 23;
-            let coef: Vec<f64> = (0..m * W).map(|i| (i as f64 * 0.37).sin() * 0.3).collect();
-            let dinv: Vec<f64> = (0..m).map(|i| 1.0 / (2.0 + i as f64)).collect();
-            let xs: Vec<f64> = (0..m + W).map(|i| (i as f64 * 1.3).cos()).collect();
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            let (mut a, mut b) = (xs.clone(), xs.clone());
-            forward_cols::<W>(&coef, &dinv, &mut a);
-            forward_cols_dyn(W, &coef, &dinv, &mut b);
-            assert_eq!(bits(&a), bits(&b), "forward, W = {W}");
-            let (mut a, mut b) = (xs.clone(), xs);
-            backward_rows::<W>(&coef, &mut a);
-            backward_rows_dyn(W, &coef, &mut b);
-            assert_eq!(bits(&a), bits(&b), "backward, W = {W}");
+            for m in [
+                1,
+                2,
+                W.saturating_sub(1).max(1),
+                W,
+                W + 1,
+                2 * W + 1,
+                23,
+                3 * W,
+            ] {
+                let coef: Vec<f64> = (0..m * W).map(|i| (i as f64 * 0.37).sin() * 0.3).collect();
+                let dinv: Vec<f64> = (0..m).map(|i| 1.0 / (2.0 + i as f64)).collect();
+                let xs: Vec<f64> = (0..m + W).map(|i| (i as f64 * 1.3).cos()).collect();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let (mut a, mut b) = (xs.clone(), xs.clone());
+                forward_cols::<W>(&coef, &dinv, &mut a);
+                forward_cols_dyn(W, &coef, &dinv, &mut b);
+                assert_eq!(bits(&a), bits(&b), "forward, W = {W}, m = {m}");
+                let (mut a, mut b) = (xs.clone(), xs);
+                backward_rows::<W>(&coef, &mut a);
+                backward_rows_dyn(W, &coef, &mut b);
+                assert_eq!(bits(&a), bits(&b), "backward, W = {W}, m = {m}");
+            }
         }
+        case::<1>();
+        case::<2>();
         case::<3>();
+        case::<4>();
+        case::<5>();
+        case::<6>();
         case::<7>();
+        case::<8>();
     }
 
     #[test]
