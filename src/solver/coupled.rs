@@ -1314,6 +1314,16 @@ mod tests {
     use super::*;
     use crate::signal::irregularity::{generate_profile, IrregularityConfig};
 
+    /// A xorshift64 sequence from `seed` (test data only).
+    fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        }
+    }
+
     /// The LU's AVX2 row updates give the portable updates' bits, with and without row
     /// swaps, for sizes that are and are not multiples of 4.
     #[test]
@@ -1321,13 +1331,8 @@ mod tests {
         if !crate::numeric::has_avx2_fma() {
             return;
         }
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rnd = move || (next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         for r in [1_usize, 3, 4, 5, 8, 13, 14, 16] {
             for dominant in [true, false] {
                 let rs = r.next_multiple_of(4);
@@ -1356,12 +1361,10 @@ mod tests {
         if !crate::numeric::has_avx2_fma() {
             return;
         }
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
             // Values over many magnitudes, both signs, and some exact zeros of either sign.
+            let seed = next();
             let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
             match seed % 16 {
                 0 => 0.0,
