@@ -1183,13 +1183,11 @@ impl Probe {
 /// update of columns `k + 1 … r − 1` alone, bit for bit.
 #[inline(always)]
 fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
-    #[cfg(target_arch = "x86_64")]
-    let avx2 = crate::numeric::has_avx2_fma();
-    lu_solve_with(a, b, r, rs, avx2);
+    lu_solve_with(a, b, r, rs, true);
 }
 
 /// [`lu_solve_in_place`], its row updates through [`Elimination::rows_avx2`] where `avx2` is
-/// set (and the CPU has it); the two give the same bits.
+/// set and the CPU has it (checked once here), else portable; the two give the same bits.
 #[inline(always)]
 fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
     #[cfg(target_arch = "x86_64")]
