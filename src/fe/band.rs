@@ -324,26 +324,19 @@ fn forward_cols<const W: usize>(coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
     // a whole group the ring is back in order. The operations are those of `Window::apply`.
     let whole = m / W * W;
     if whole > 0 {
-        let mut r = [0.0_f64; 8];
-        r[0] = near;
-        p.store(|k, v| r[1 + k] = v);
+        let mut r = p.to_ring(near);
         for ((cg, dg), (out, fresh)) in coef[..whole * W]
             .chunks_exact(W * W)
             .zip(dinv[..whole].chunks_exact(W))
             .zip(cells.chunks_exact(W).zip(cells[W..].chunks_exact(W)))
         {
             for t in 0..W {
-                let c = &cg[t * W..t * W + W];
                 let y = r[t];
                 out[t].set(y * dg[t]);
-                for i in 1..W {
-                    r[(t + i) % W] = c[i - 1].mul_add(y, r[(t + i) % W]);
-                }
-                r[t] = c[W - 1].mul_add(y, fresh[t].get());
+                ring_step::<W>(&mut r, t, &cg[t * W..t * W + W], y, fresh[t].get());
             }
         }
-        near = r[0];
-        p = Window::<W>::load(|k| r[1 + k]);
+        (near, p) = Window::from_ring(&r);
     }
     for ((c, &d), (out, fresh)) in coef[whole * W..]
         .chunks_exact(W)
@@ -411,6 +404,36 @@ impl<const W: usize> Window<W> {
     }
 }
 
+impl<const W: usize> Window<W> {
+    /// The nearest pending row `near` and this window as the ring of [`ring_step`], in order
+    /// (slot 0 the nearest).
+    #[inline(always)]
+    fn to_ring(self, near: f64) -> [f64; 8] {
+        let mut r = [0.0_f64; 8];
+        r[0] = near;
+        self.store(|k, v| r[1 + k] = v);
+        r
+    }
+
+    /// The nearest pending row and the window of a ring that is in order again.
+    #[inline(always)]
+    fn from_ring(r: &[f64; 8]) -> (f64, Self) {
+        (r[0], Self::load(|k| r[1 + k]))
+    }
+}
+
+/// One row of a sweep on the ring of pending rows (see `forward_cols`): slot `t` holds the
+/// row just finished with value `y`, slot `(t + i) mod W` the row `i` further on. Applies `y`
+/// with the row's coefficients `c` in place and puts the fresh row `W` further on into the
+/// finished row's slot: the operations of [`Window::apply`], without moving any value.
+#[inline(always)]
+fn ring_step<const W: usize>(r: &mut [f64; 8], t: usize, c: &[f64], y: f64, fresh: f64) {
+    for i in 1..W {
+        r[(t + i) % W] = c[i - 1].mul_add(y, r[(t + i) % W]);
+    }
+    r[t] = c[W - 1].mul_add(y, fresh);
+}
+
 /// [`forward_cols`] for any width, with the pending rows in memory: the same operations in
 /// the same order, so the same bits (used for band widths above 8).
 fn forward_cols_dyn(w: usize, coef: &[f64], dinv: &[f64], xs: &mut [f64]) {
@@ -453,9 +476,7 @@ fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
     // rows below the lowest whole group go one by one.
     let rest = m % W;
     if m >= W {
-        let mut r = [0.0_f64; 8];
-        r[0] = near;
-        p.store(|k, v| r[1 + k] = v);
+        let mut r = p.to_ring(near);
         let groups = coef[rest * W..].chunks_exact(W * W).zip(
             cells[W + rest..]
                 .chunks_exact(W)
@@ -464,17 +485,12 @@ fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
         for (cg, (out, fresh)) in groups.rev() {
             for t in 0..W {
                 let row = W - 1 - t;
-                let c = &cg[row * W..row * W + W];
                 let x = r[t];
                 out[row].set(x);
-                for i in 1..W {
-                    r[(t + i) % W] = c[i - 1].mul_add(x, r[(t + i) % W]);
-                }
-                r[t] = c[W - 1].mul_add(x, fresh[row].get());
+                ring_step::<W>(&mut r, t, &cg[row * W..row * W + W], x, fresh[row].get());
             }
         }
-        near = r[0];
-        p = Window::<W>::load(|k| r[1 + k]);
+        (near, p) = Window::from_ring(&r);
     }
     for (c, (out, fresh)) in coef[..rest * W]
         .chunks_exact(W)
