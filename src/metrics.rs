@@ -46,15 +46,19 @@ pub struct RunMetrics {
 pub fn compute(resp: &CoupledResponse, f1_hz: f64, f3_hz: f64) -> Result<RunMetrics> {
     let dt = resp.dt_s;
     let deck_acc = &resp.midspan_acceleration_m_per_s2;
-    let mut wz: Option<f64> = None;
-    for u in &resp.units {
-        let s = sperling::sperling_wz(
-            &u.carbody_centre_m_per_s2,
-            dt,
-            sperling::Direction::Vertical,
-        )?;
-        wz = Some(wz.map_or(s.wz, |w: f64| w.max(s.wz)));
-    }
+    let records: Vec<&[f64]> = resp
+        .units
+        .iter()
+        .map(|u| u.carbody_centre_m_per_s2.as_slice())
+        .collect();
+    let wz = if records.is_empty() {
+        None
+    } else {
+        sperling::sperling_wz_all(&records, dt, sperling::Direction::Vertical)?
+            .iter()
+            .map(|s| s.wz)
+            .reduce(f64::max)
+    };
     let weighted = iso2631::weighted_acceleration(
         deck_acc,
         dt,

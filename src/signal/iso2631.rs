@@ -153,14 +153,7 @@ impl Weighting {
     /// Complex analog response `H(j2πf)`:
     /// each section is `(n0 − n2ω² + j·n1ω)/(d0 − d2ω² + j·d1ω)`.
     fn response(self, f_hz: f64) -> Complex64 {
-        let w = 2.0 * std::f64::consts::PI * f_hz;
-        self.analog_sections()
-            .iter()
-            .map(|(n, d, _)| {
-                Complex64::new(n[0] - n[2] * w * w, n[1] * w)
-                    / Complex64::new(d[0] - d[2] * w * w, d[1] * w)
-            })
-            .product()
+        sections_response(&self.analog_sections(), f_hz)
     }
 
     /// The digital cascade at `fs_hz` (module docs give the method).
@@ -184,6 +177,19 @@ impl Weighting {
     }
 }
 
+/// `H(j2πf)` of a cascade of analog sections (as [`Weighting::analog_sections`] lists them):
+/// each section is `(n0 − n2ω² + j·n1ω)/(d0 − d2ω² + j·d1ω)`.
+fn sections_response(sections: &[([f64; 3], [f64; 3], f64)], f_hz: f64) -> Complex64 {
+    let w = 2.0 * std::f64::consts::PI * f_hz;
+    sections
+        .iter()
+        .map(|(n, d, _)| {
+            Complex64::new(n[0] - n[2] * w * w, n[1] * w)
+                / Complex64::new(d[0] - d[2] * w * w, d[1] * w)
+        })
+        .product()
+}
+
 /// Frequency-weighted acceleration `a_w(t)` in m/s², mean removed first (module docs give
 /// both methods).
 ///
@@ -200,18 +206,22 @@ pub fn weighted_acceleration(
     check_signal(a_m_per_s2, 1)?;
     let centred = centred(a_m_per_s2);
     match method {
-        FilterMethod::FrequencyDomain => Ok(apply_frequency_response(
-            &centred,
-            dt_s,
-            Extension::ZeroPadded,
-            |f| {
-                if f > 0.0 {
-                    weighting.response(f)
-                } else {
-                    Complex64::new(0.0, 0.0)
-                }
-            },
-        )),
+        FilterMethod::FrequencyDomain => {
+            // The sections once, not once per bin (the same values, so the same bits).
+            let sections = weighting.analog_sections();
+            Ok(apply_frequency_response(
+                &centred,
+                dt_s,
+                Extension::ZeroPadded,
+                |f| {
+                    if f > 0.0 {
+                        sections_response(&sections, f)
+                    } else {
+                        Complex64::new(0.0, 0.0)
+                    }
+                },
+            ))
+        }
         FilterMethod::Bilinear => Ok(weighting.digital_filter(fs)?.filter(&centred)),
     }
 }

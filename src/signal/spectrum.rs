@@ -228,21 +228,17 @@ pub(crate) fn apply_frequency_response(
     let df = fs / m as f64;
     let ones = vec![1.0; n];
     let mut spec = forward_fft(x, &ones, m);
-    for (k, bin) in spec.iter_mut().enumerate() {
-        let (kk, negative) = if k <= m / 2 {
-            (k, false)
-        } else {
-            (m - k, true)
-        };
-        let h = response(kk as f64 * df);
-        let h = if 2 * kk == m {
-            Complex64::new(h.re, 0.0)
-        } else if negative {
-            h.conj()
-        } else {
-            h
-        };
-        *bin *= h;
+    // H once per frequency: bin k and its mirror m − k.
+    for k in 0..=m / 2 {
+        let h = response(k as f64 * df);
+        if 2 * k == m {
+            spec[k] *= Complex64::new(h.re, 0.0);
+            continue;
+        }
+        spec[k] *= h;
+        if k > 0 {
+            spec[m - k] *= h.conj();
+        }
     }
     planned(m, FftDirection::Inverse).process(&mut spec);
     spec.iter().take(n).map(|c| c.re / m as f64).collect()
@@ -259,6 +255,11 @@ pub(crate) fn forward_fft(x: &[f64], w: &[f64], n_fft: usize) -> Vec<Complex64> 
         .collect();
     planned(n_fft, FftDirection::Forward).process(&mut buf);
     buf
+}
+
+/// Forward FFT of `buf` in place (unnormalised), with this thread's kept plan.
+pub(crate) fn forward_fft_in_place(buf: &mut [Complex64]) {
+    planned(buf.len(), FftDirection::Forward).process(buf);
 }
 
 /// FFTs a thread keeps planned (see [`planned`]).

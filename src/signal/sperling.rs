@@ -9,7 +9,14 @@
 //!    `Wz = [2·∫ B²·G_a df]^0.15` of the reference sheet (G_a one-sided in (cm/s²)²/Hz).
 //! 3. Each bin is multiplied by `B(f)` (zero phase) for `0.5 ≤ f ≤ 30 Hz` and by 0 outside
 //!    (brick-wall band limits per reference sheet §7).
-//! 4. Inverse FFT → weighted acceleration → RMS `a_w` in m/s².
+//! 4. RMS `a_w` of the weighted acceleration in m/s², from the weighted spectrum by Parseval,
+//!    `a_w² = Σ_k |B_k·X_k|² / N²` over all `N` bins: the same value as the RMS of the inverse
+//!    FFT ([`weighted_acceleration`] returns that signal), without computing it. Several
+//!    records of one run ([`sperling_wz_all`]) are transformed two at a time, one as the real
+//!    and one as the imaginary part of one complex FFT, and separated by the symmetry of real
+//!    signals' spectra, `X_k = (Z_k + conj Z_{N−k})/2`, `Y_k = (Z_k − conj Z_{N−k})/2j`.
+//!    Both routes agree with the inverse-FFT route to round-off (about 1e-15 relative; a test
+//!    holds them to 1e-12).
 //! 5. `Wz = 4.42·a_w^0.3` (seed Eq. 12). 4.42 is the printed constant; the exact value of
 //!    `(100·√2)^0.3` (m→cm and RMS→peak folded in) is 4.4170, 0.07 % lower.
 //!
@@ -17,8 +24,7 @@
 
 use rustfft::num_complex::Complex64;
 
-use super::spectrum::{apply_frequency_response, Extension};
-use super::stats::rms;
+use super::spectrum::{apply_frequency_response, forward_fft_in_place, Extension};
 use super::{centred, check_dt, check_signal, invalid, Result, SignalError};
 
 /// Constant of seed Eq. 12, `Wz = 4.42·a_w^0.3` with `a_w` in m/s².
@@ -148,11 +154,91 @@ pub fn weighted_acceleration(
 /// # Errors
 /// As [`weighted_acceleration`].
 pub fn sperling_wz(a_m_per_s2: &[f64], dt_s: f64, direction: Direction) -> Result<SperlingIndex> {
-    let aw = rms(&weighted_acceleration(a_m_per_s2, dt_s, direction)?)?;
-    Ok(SperlingIndex {
-        wz: SPERLING_CONSTANT * aw.powf(0.3),
-        weighted_rms_m_per_s2: aw,
-    })
+    let mut all = sperling_wz_all(&[a_m_per_s2], dt_s, direction)?;
+    Ok(all.remove(0))
+}
+
+/// Sperling ride indices of several car-body acceleration records sampled together (one run:
+/// the same length and time step), in the order given; two records share one FFT (module
+/// docs, step 4).
+///
+/// # Errors
+/// As [`weighted_acceleration`] for each record; [`SignalError::Empty`] for no records,
+/// [`SignalError::LengthMismatch`] if they differ in length.
+pub fn sperling_wz_all(
+    records: &[&[f64]],
+    dt_s: f64,
+    direction: Direction,
+) -> Result<Vec<SperlingIndex>> {
+    let fs = check_dt(dt_s)?;
+    let Some(first) = records.first() else {
+        return Err(SignalError::Empty);
+    };
+    let n = first.len();
+    for r in records {
+        check_signal(r, 1)?;
+        if r.len() != n {
+            return Err(SignalError::LengthMismatch {
+                left_name: "the first record",
+                left: n,
+                right_name: "another record",
+                right: r.len(),
+            });
+        }
+    }
+    if fs < 2.0 * BAND_HIGH_HZ {
+        return Err(SignalError::SampleRateTooLow {
+            fs_hz: fs,
+            min_hz: 2.0 * BAND_HIGH_HZ,
+            reason: "the Sperling band (0.5–30 Hz)",
+        });
+    }
+    // B² per bin, bin k and its mirror N − k at the same |f|.
+    let df = fs / n as f64;
+    let b2: Vec<f64> = (0..n)
+        .map(|k| {
+            let f = k.min(n - k) as f64 * df;
+            if (BAND_LOW_HZ..=BAND_HIGH_HZ).contains(&f) {
+                let b = weighting(f, direction);
+                b * b
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let index = |sum_sq: f64| {
+        let aw = (sum_sq / (n as f64 * n as f64)).sqrt();
+        SperlingIndex {
+            wz: SPERLING_CONSTANT * aw.powf(0.3),
+            weighted_rms_m_per_s2: aw,
+        }
+    };
+    let mut out = Vec::with_capacity(records.len());
+    let mut buf = vec![Complex64::new(0.0, 0.0); n];
+    for pair in records.chunks(2) {
+        let re = centred(pair[0]);
+        let im = pair.get(1).map(|r| centred(r));
+        for (t, z) in buf.iter_mut().enumerate() {
+            *z = Complex64::new(re[t], im.as_ref().map_or(0.0, |im| im[t]));
+        }
+        forward_fft_in_place(&mut buf);
+        if im.is_none() {
+            out.push(index(
+                buf.iter().zip(&b2).map(|(z, b2)| b2 * z.norm_sqr()).sum(),
+            ));
+            continue;
+        }
+        // 2·X_k = Z_k + conj Z_{N−k}, 2j·Y_k = Z_k − conj Z_{N−k}.
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for (k, b2) in b2.iter().enumerate() {
+            let (z, m) = (buf[k], buf[(n - k) % n].conj());
+            sx += b2 * (z + m).norm_sqr();
+            sy += b2 * (z - m).norm_sqr();
+        }
+        out.push(index(0.25 * sx));
+        out.push(index(0.25 * sy));
+    }
+    Ok(out)
 }
 
 /// Comfort scale of seed Table 2 (Sperling; Springer Urban Rail Transit 2015 Table 4).

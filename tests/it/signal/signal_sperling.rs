@@ -10,15 +10,19 @@
 //! 10 Hz where we found the claim does not hold (F(f) has its kink at 5.9 Hz; the
 //! deviation is 2.1 % at 6 Hz and 1.01 % at 10 Hz; in B itself the gap to the F form is
 //! 8 % at 5.9 Hz, not "about 3 %"); 1e-12 for B spot values (rounding);
-//! 1e-10 for the PSD-form identity (Parseval, rounding only).
+//! 1e-10 for the PSD-form identity (Parseval, rounding only); 1e-12 between the production
+//! route (a_w from the weighted spectrum, records two to an FFT) and the RMS of the inverse
+//! FFT (rounding only, about 1e-15 observed).
 
 use super::common;
 
 use common::{assert_rel, noise, sine};
 use spancheck::signal::spectrum::{psd, Window};
 use spancheck::signal::sperling::{
-    frequency_correction, sperling_wz, weighting, wz_single_frequency, ComfortScale, Direction,
+    frequency_correction, sperling_wz, sperling_wz_all, weighted_acceleration, weighting,
+    wz_single_frequency, ComfortScale, Direction, SPERLING_CONSTANT,
 };
+use spancheck::signal::stats::rms;
 use spancheck::signal::SignalError;
 
 const DT: f64 = 0.001;
@@ -210,4 +214,86 @@ fn errors() {
         sperling_wz(&[0.0, f64::INFINITY], DT, Direction::Vertical),
         Err(SignalError::NonFinite { index: 1 })
     );
+}
+
+/// Car-body-like records: noise plus in-band and out-of-band tones and an offset, a
+/// different amplitude per record so that a swapped order shows.
+fn records(n: usize, count: usize) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|i| {
+            let scale = 1.0 + i as f64;
+            let tone = sine(0.2 * scale, 1.3 + i as f64, 0.4, DT, n);
+            let fast = sine(0.5, 41.0, 0.0, DT, n);
+            noise(7 + i as u64, n)
+                .iter()
+                .zip(tone.iter().zip(&fast))
+                .map(|(e, (t, f))| 0.05 * scale * e + t + f + 0.3)
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn spectrum_route_equals_rms_of_the_inverse_fft() {
+    // Even and odd lengths (the Nyquist bin exists only for even N).
+    for n in [4_000, 4_001, 7_919] {
+        for (i, x) in records(n, 3).iter().enumerate() {
+            for direction in [Direction::Vertical, Direction::Lateral] {
+                let aw = rms(&weighted_acceleration(x, DT, direction).unwrap()).unwrap();
+                let got = sperling_wz(x, DT, direction).unwrap();
+                assert_rel(
+                    got.weighted_rms_m_per_s2,
+                    aw,
+                    1e-12,
+                    &format!("a_w, N {n}, {i}"),
+                );
+                assert_rel(
+                    got.wz,
+                    SPERLING_CONSTANT * aw.powf(0.3),
+                    1e-12,
+                    &format!("Wz, N {n}, {i}"),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn records_two_to_an_fft_give_each_record_its_own_index_in_order() {
+    for (n, count) in [(5_000, 5), (3_001, 4), (2_000, 1)] {
+        let xs = records(n, count);
+        let refs: Vec<&[f64]> = xs.iter().map(Vec::as_slice).collect();
+        let all = sperling_wz_all(&refs, DT, Direction::Vertical).unwrap();
+        assert_eq!(all.len(), count);
+        for (i, (x, got)) in xs.iter().zip(&all).enumerate() {
+            let alone = sperling_wz(x, DT, Direction::Vertical).unwrap();
+            assert_rel(
+                got.wz,
+                alone.wz,
+                1e-12,
+                &format!("record {i} of {count}, N {n}"),
+            );
+        }
+        // The records differ, so the check above would see a swap.
+        if count > 1 {
+            assert!(rel_gap(all[0].wz, all[1].wz) > 1e-3);
+        }
+    }
+    let (a, b) = (vec![0.1; 100], vec![0.1; 99]);
+    assert!(matches!(
+        sperling_wz_all(&[&a, &b], DT, Direction::Vertical),
+        Err(SignalError::LengthMismatch {
+            left: 100,
+            right: 99,
+            ..
+        })
+    ));
+    assert!(matches!(
+        sperling_wz_all(&[], DT, Direction::Vertical),
+        Err(SignalError::Empty)
+    ));
+}
+
+fn rel_gap(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs())
 }
