@@ -568,47 +568,40 @@ pub fn assess(
         .map(|b| plan.bridge_plan(inv, b))
         .collect::<Result<Vec<_>>>()?;
 
-    // Structures per (bridge, track).
-    let structures: Vec<Vec<Structure>> = plans
+    // Per (bridge, track), in parallel (the receptance tables, modes, static references and
+    // irregularity profiles take about a second for the seed study); collected in order, and
+    // the first error in that order is the one reported, whatever the thread count.
+    let pairs: Vec<(usize, usize)> = (0..plans.len())
+        .flat_map(|bi| (0..tracks.len()).map(move |ti| (bi, ti)))
+        .collect();
+    let (rows, per_row) = (plans.len(), tracks.len());
+    let structures: Vec<Vec<Structure>> = per_pair(&pairs, rows, per_row, |bi, ti| {
+        plan.structure(inv, plans[bi].bridge, &tracks[ti])
+    })?;
+    let systems: Vec<Vec<Option<CoupledSystem<'_>>>> =
+        per_pair(&pairs, rows, per_row, |bi, ti| {
+            plan.consist
+                .as_ref()
+                .map(|c| CoupledSystem::new(&structures[bi][ti], c, plan.newmark))
+                .transpose()
+        })?;
+    let statics: Vec<Vec<f64>> = per_pair(&pairs, rows, per_row, |bi, ti| {
+        static_ref::max_static_midspan(&structures[bi][ti], &plan.axles).map(|x| x.0)
+    })?;
+    let keys: Vec<(usize, usize, u64)> = pairs
         .iter()
-        .map(|p| {
-            tracks
-                .iter()
-                .map(|t| plan.structure(inv, p.bridge, t))
-                .collect::<Result<Vec<_>>>()
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let systems: Vec<Vec<Option<CoupledSystem<'_>>>> = structures
-        .iter()
-        .map(|row| {
-            row.iter()
-                .map(|s| {
-                    plan.consist
-                        .as_ref()
-                        .map(|c| CoupledSystem::new(s, c, plan.newmark))
-                        .transpose()
-                })
-                .collect::<Result<Vec<_>>>()
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let statics: Vec<Vec<f64>> = structures
-        .iter()
-        .map(|row| {
-            row.iter()
-                .map(|s| static_ref::max_static_midspan(s, &plan.axles).map(|x| x.0))
-                .collect::<Result<Vec<_>>>()
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let mut profiles: BTreeMap<(usize, usize, u64), Profile> = BTreeMap::new();
-    for (bi, row) in structures.iter().enumerate() {
-        for (ti, s) in row.iter().enumerate() {
-            for seed in seeds.iter().flatten() {
-                if let Some(p) = plan.profile(inv, s, Some(*seed))? {
-                    profiles.insert((bi, ti, *seed), p);
-                }
-            }
-        }
-    }
+        .flat_map(|&(bi, ti)| seeds.iter().flatten().map(move |&k| (bi, ti, k)))
+        .collect();
+    let generated: Vec<Option<Profile>> = in_order(
+        keys.par_iter()
+            .map(|&(bi, ti, seed)| plan.profile(inv, &structures[bi][ti], Some(seed)))
+            .collect(),
+    )?;
+    let profiles: BTreeMap<(usize, usize, u64), Profile> = keys
+        .into_iter()
+        .zip(generated)
+        .filter_map(|(k, p)| p.map(|p| (k, p)))
+        .collect();
 
     // The grid, in a fixed order.
     let mut jobs = Vec::new();
@@ -1221,6 +1214,25 @@ fn aggregate(
         at_proposed_speed: at_proposed,
         verdict: if pass { "pass" } else { "fail" }.to_string(),
     })
+}
+
+/// The values of results collected in order, or the first error in that order.
+fn in_order<T>(results: Vec<Result<T>>) -> Result<Vec<T>> {
+    results.into_iter().collect()
+}
+
+/// `f` for every (bridge, track) pair of `pairs` (row-major, `rows × per_row`), in parallel,
+/// as one row per bridge; the first error in that order.
+fn per_pair<T: Send>(
+    pairs: &[(usize, usize)],
+    rows: usize,
+    per_row: usize,
+    f: impl Fn(usize, usize) -> Result<T> + Sync,
+) -> Result<Vec<Vec<T>>> {
+    let mut flat = in_order(pairs.par_iter().map(|&(b, t)| f(b, t)).collect())?.into_iter();
+    Ok((0..rows)
+        .map(|_| flat.by_ref().take(per_row).collect())
+        .collect())
 }
 
 #[cfg(test)]

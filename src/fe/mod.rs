@@ -69,6 +69,32 @@ impl BeamMesh {
         Some((e, xi.clamp(0.0, 1.0)))
     }
 
+    /// [`BeamMesh::locate`] for a point that moves a little between calls: the search walks
+    /// from the element `hint` (any index; on return the element found, left unchanged
+    /// outside the beam), a step or none for a wheel that advances less than an element per
+    /// time step, where the bisection of `locate` takes about log₂(elements) dependent loads.
+    /// The same element and `ξ` as `locate`, bit for bit.
+    #[must_use]
+    #[inline]
+    pub fn locate_near(&self, x: f64, hint: &mut usize) -> Option<(usize, f64)> {
+        let (x0, x1) = self.extent();
+        if !(x >= x0 && x <= x1) {
+            return None;
+        }
+        let last = self.n_elements() - 1;
+        let mut e = (*hint).min(last);
+        // The last element whose start node is at or before x (the element of `locate`).
+        while e < last && self.x_m[e + 1] <= x {
+            e += 1;
+        }
+        while e > 0 && self.x_m[e] > x {
+            e -= 1;
+        }
+        *hint = e;
+        let xi = (x - self.x_m[e]) / self.element_length(e);
+        Some((e, xi.clamp(0.0, 1.0)))
+    }
+
     /// Element values of a global vector (constrained DOFs read as zero).
     #[must_use]
     pub fn gather(&self, e: usize, u: &[f64]) -> [f64; 4] {
@@ -374,4 +400,44 @@ fn coupling(f: &[[f64; 4]; 4]) -> [[f64; 8]; 8] {
 /// Converts a factorisation failure into the library error.
 pub(crate) fn factor_error(what: &'static str) -> impl Fn(band::BandError) -> Error {
     move |source| Error::Factorisation { what, source }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BeamMesh;
+
+    /// `locate_near` finds the element and ξ of `locate`, bit for bit, from any hint: a mesh
+    /// with unequal elements (an approach, a span of another length, an approach), points
+    /// on nodes, between them, at both ends and outside, walked forward in small steps (as a
+    /// wheel moves) and visited in a scrambled order (hints far off).
+    #[test]
+    fn locate_near_finds_what_locate_finds() {
+        let mut x_m: Vec<f64> = (0..=60).map(|i| -30.0 + 0.5 * f64::from(i)).collect();
+        x_m.extend((1..=51).map(|i| 25.28 * f64::from(i) / 51.0));
+        x_m.extend((1..=60).map(|i| 25.28 + 0.5 * f64::from(i)));
+        let mesh = BeamMesh {
+            dofs: vec![[None, None]; x_m.len()],
+            x_m,
+        };
+        let (x0, x1) = mesh.extent();
+        let mut points: Vec<f64> = mesh.x_m.clone();
+        points.extend((0..2000).map(|i| x0 - 1.0 + f64::from(i) * 0.043));
+        points.extend([x0, x1, x0 - 1e-12, x1 + 1e-12, f64::NAN]);
+        let mut walked = 0;
+        for &x in &points {
+            assert_eq!(
+                mesh.locate_near(x, &mut walked),
+                mesh.locate(x),
+                "walked, x = {x}"
+            );
+        }
+        for (k, &x) in points.iter().enumerate() {
+            let mut hint = (k * 7919) % (mesh.n_elements() + 5);
+            let got = mesh.locate_near(x, &mut hint);
+            assert_eq!(got, mesh.locate(x), "scrambled, x = {x}");
+            if let Some((e, _)) = got {
+                assert_eq!(hint, e);
+            }
+        }
+    }
 }

@@ -591,7 +591,14 @@ impl<'a> CoupledSystem<'a> {
             );
             let d = deck_probe.value(&u);
             let within = |x: f64| x.abs() <= 1.0; // false for NaN as well
-            let bad_q = q.iter().position(|&x| !within(x));
+                                                  // One pass without early exit (it vectorises); the DOF is looked up only to
+                                                  // report it.
+            let q_ok = q.iter().fold(true, |ok, &x| ok & within(x));
+            let bad_q = if q_ok {
+                None
+            } else {
+                q.iter().position(|&x| !within(x))
+            };
             if !within(d) || bad_q.is_some() {
                 let cause = if !d.is_finite() || bad_q.is_some_and(|i| !q[i].is_finite()) {
                     "non-finite values in the solution".to_string()
@@ -704,7 +711,7 @@ impl<'a> CoupledSystem<'a> {
             let (r, r1) = (-pr.z_m, -pr.slope);
             ws.r[wi] = (r, v * r1);
             let (k, cw) = (w.stiffness_n_per_m, w.damping_n_s_per_m);
-            let Some((e, xi)) = beam.locate(x) else {
+            let Some((e, xi)) = beam.locate_near(x, &mut ws.elem_hint[wi]) else {
                 // Rigid ground: z₊ = r, ż₊ = v·r′.
                 let known = k * r + cw * v * r1;
                 for &(d, wt) in &w.attach {
@@ -1116,6 +1123,10 @@ struct Workspace {
     q_new: Vec<f64>,
     on: Vec<OnBeam>,
     on_index: Vec<usize>,
+    /// Per wheel: the running-beam element it was last found on ([`BeamMesh::locate_near`]).
+    ///
+    /// [`BeamMesh::locate_near`]: crate::fe::BeamMesh::locate_near
+    elem_hint: Vec<usize>,
     r: Vec<(f64, f64)>,
     forces: Vec<f64>,
     eta: Vec<f64>,
@@ -1134,6 +1145,7 @@ impl Workspace {
             q_new: vec![0.0; nq],
             on: Vec::with_capacity(nw),
             on_index: vec![usize::MAX; nw],
+            elem_hint: vec![0; nw],
             r: vec![(0.0, 0.0); nw],
             forces: vec![0.0; nw],
             eta: Vec::new(),

@@ -126,6 +126,11 @@ impl RailProfile for Windowed<'_> {
             return ProfileSample::default();
         }
         let p = self.inner.at(x_m);
+        if (w, w1, w2) == (1.0, 0.0, 0.0) {
+            // Inside the tapers: the products below would give `p` itself for finite `p`
+            // (a finite profile is validated on input), so skip them.
+            return p;
+        }
         ProfileSample {
             z_m: w * p.z_m,
             slope: w1 * p.z_m + w * p.slope,
