@@ -493,9 +493,6 @@ impl<'a> CoupledSystem<'a> {
         let steps = super::run_steps(t_exit, s.f1_hz, dt);
 
         let static_loads: Vec<f64> = consist.wheels.iter().map(|w| w.static_load_n).collect();
-        let mut u = vec![0.0; n];
-        let mut ud = vec![0.0; n];
-        let mut udd = vec![0.0; n];
         // Start in static equilibrium on rigid ground (over the profile there).
         let mut q = self.initial_vehicle_state(profile, front0);
         let mut qd = vec![0.0; nq];
@@ -572,15 +569,11 @@ impl<'a> CoupledSystem<'a> {
                     profile,
                 },
             );
-            let (u_new, interior) = (&ws.u_new, pad..pad + n);
-            advance(
-                &c,
-                dt,
-                gamma,
-                &u_new[interior.clone()],
-                [&mut u, &mut ud, &mut udd],
-                [&mut ua[interior.clone()], &mut uv[interior]],
-            );
+            let (u, interior) = (&ws.u_new[pad..pad + n], pad..pad + n);
+            // The deck's midspan acceleration ẍ₊ = a0·x₊ − ũa (see `advance_predictors`),
+            // from the predictors before they move on.
+            let a_mid = deck_probe.value_with(|i| c.a0 * u[i] - ua[pad + i]);
+            advance_predictors(&c, u, [&mut ua[interior.clone()], &mut uv[interior]]);
             advance(
                 &c,
                 dt,
@@ -589,10 +582,10 @@ impl<'a> CoupledSystem<'a> {
                 [&mut q, &mut qd, &mut qdd],
                 [&mut qa, &mut qv],
             );
-            let d = deck_probe.value(&u);
-            let within = |x: f64| x.abs() <= 1.0; // false for NaN as well
-                                                  // One pass without early exit (it vectorises); the DOF is looked up only to
-                                                  // report it.
+            let d = deck_probe.value(u);
+            // `within` is false for NaN as well. One pass without early exit (it
+            // vectorises); the DOF is looked up only to report it.
+            let within = |x: f64| x.abs() <= 1.0;
             let q_ok = q.iter().fold(true, |ok, &x| ok & within(x));
             let bad_q = if q_ok {
                 None
@@ -630,9 +623,9 @@ impl<'a> CoupledSystem<'a> {
                 }
             }
             disp.push(d);
-            acc.push(deck_probe.value(&udd));
+            acc.push(a_mid);
             if let (Some(r), Some(pr)) = (rail_disp.as_mut(), rail_probe.as_ref()) {
-                r.push(pr.value(&u));
+                r.push(pr.value(u));
             }
             record(&mut units, &q, &qdd);
         }
@@ -1096,6 +1089,32 @@ fn advance(
     }
 }
 
+/// The Newmark update of the structure in predictor form, fused with [`predict`]: with the
+/// predictors of the step before, `ũa = a0·x + a2·ẋ + a3·ẍ` and `ũv = a1·x + a4·ẋ + a5·ẍ`,
+/// the update of [`advance`] is `ẍ₊ = a0·x₊ − ũa` and `ẋ₊ = a1·x₊ − ũv` (its terms
+/// rearranged with `a1 = γ·dt·a0`, `a4 = γ·dt·a2 − 1` and `a5 = −dt·(1 − γ − γ·a3)`, see
+/// [`NewmarkCoefficients`]), so the predictors alone carry the state between steps: three
+/// loads and two stores a DOF instead of four and five (6 % of the benchmark's step). The
+/// result differs from [`advance`] by rounding only, but more of it: the acceleration takes the
+/// cancellation of `a0·x₊ − ũa` (terms of about `a0·|x|`), about `1e-16·a0·|x|` a step,
+/// 1e-12 m/s² for 2 mm at dt = 1 ms, and the undamped rule keeps such errors, so they add up
+/// as a random walk: against the textbook form the seed study's deck accelerations moved by
+/// 4e-10 m/s² at most (2 m/s, 160 k steps; 1.7e-6 of the crawl-speed value 2.6e-4 m/s²),
+/// displacements by about 1e-11 of their value (the benchmark's peak by 8e-12). A test bounds
+/// the difference over 50 steps.
+#[inline(always)]
+fn advance_predictors(c: &NewmarkCoefficients, x_new: &[f64], [pa, pv]: [&mut [f64]; 2]) {
+    let n = x_new.len();
+    assert!([pa.len(), pv.len()] == [n; 2]);
+    for i in 0..n {
+        let xn = x_new[i];
+        let a_new = c.a0 * xn - pa[i];
+        let v_new = c.a1 * xn - pv[i];
+        pa[i] = c.a0 * xn + c.a2 * v_new + c.a3 * a_new;
+        pv[i] = c.a1 * xn + c.a4 * v_new + c.a5 * a_new;
+    }
+}
+
 /// Inputs of one step solve.
 struct StepInputs<'a> {
     speed_m_per_s: f64,
@@ -1178,7 +1197,13 @@ impl Probe {
 
     #[inline(always)]
     fn value(&self, u: &[f64]) -> f64 {
-        let ue = self.dofs.map(|d| d.map_or(0.0, |i| u[i]));
+        self.value_with(|i| u[i])
+    }
+
+    /// The field interpolated from its values `f(i)` at the probe's free DOFs.
+    #[inline(always)]
+    fn value_with(&self, f: impl Fn(usize) -> f64) -> f64 {
+        let ue = self.dofs.map(|d| d.map_or(0.0, &f));
         dot4(&self.n, &ue)
     }
 }
@@ -1437,6 +1462,57 @@ mod tests {
 
     /// The AVX2 copy of the time loop must give the portable loop's results bit for bit, or
     /// results would depend on the machine that ran them.
+    /// The predictor-form update gives the textbook update's predictors and acceleration to
+    /// rounding over 50 steps from random states of a deck's size (mm, cm/s, m/s²), for the
+    /// average-acceleration rule and a damped one.
+    #[test]
+    fn predictor_form_update_equals_the_textbook_update() {
+        let mut next = xorshift(11);
+        let mut uniform = move || (next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+        for (beta, gamma) in [(0.25, 0.5), (0.3025, 0.6)] {
+            let newmark = Newmark {
+                dt_s: 1e-3,
+                beta,
+                gamma,
+            };
+            let c = newmark.coefficients();
+            let n = 64;
+            let mut x: Vec<f64> = (0..n).map(|_| 3e-3 * uniform()).collect();
+            let mut xd: Vec<f64> = (0..n).map(|_| 5e-2 * uniform()).collect();
+            let mut xdd: Vec<f64> = (0..n).map(|_| 2.0 * uniform()).collect();
+            let (mut pa, mut pv) = (vec![0.0; n], vec![0.0; n]);
+            predict(&c, &x, &xd, &xdd, &mut pa, &mut pv);
+            let (mut qa, mut qv) = (pa.clone(), pv.clone());
+            let mut worst = 0.0_f64;
+            for _ in 0..50 {
+                let x_new: Vec<f64> = x.iter().map(|v| v + 4e-5 * uniform()).collect();
+                let a_pred: Vec<f64> = (0..n).map(|i| c.a0 * x_new[i] - qa[i]).collect();
+                advance(
+                    &c,
+                    newmark.dt_s,
+                    gamma,
+                    &x_new,
+                    [&mut x, &mut xd, &mut xdd],
+                    [&mut pa, &mut pv],
+                );
+                advance_predictors(&c, &x_new, [&mut qa, &mut qv]);
+                for i in 0..n {
+                    // Rounding of the terms of a predictor (a0·|x| is about 1e4 m/s² here).
+                    let scale = c.a0 * x[i].abs() + c.a2 * xd[i].abs() + c.a3.abs() * xdd[i].abs();
+                    let vscale =
+                        c.a1 * x[i].abs() + c.a4.abs() * xd[i].abs() + c.a5.abs() * xdd[i].abs();
+                    worst = worst
+                        .max((a_pred[i] - xdd[i]).abs() / scale)
+                        .max((qa[i] - pa[i]).abs() / scale)
+                        .max((qv[i] - pv[i]).abs() / vscale);
+                }
+            }
+            // Each update rounds at about 1e-16 of its terms; the two recursions keep their
+            // roundings (average acceleration damps nothing), 6e-14 seen after 50 steps.
+            assert!(worst <= 2e-13, "β {beta}: {worst:e} of the terms' size");
+        }
+    }
+
     #[test]
     fn avx2_run_equals_portable_run() {
         if !crate::numeric::has_avx2_fma() {
