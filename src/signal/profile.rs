@@ -36,46 +36,39 @@ pub struct Profile {
     z_m: Vec<f64>,
     /// `(x0, dx)` when the knots are uniform: O(1) interval lookup.
     uniform: Option<(f64, f64)>,
-    /// Per interval, the terms of [`Profile::eval`] that do not depend on `x`, computed
-    /// once by the same expressions (so the same bits): six of its eleven divisions.
+    /// Per interval, the spline as a cubic in power form ([`Segment`]).
     seg: Vec<Segment>,
 }
 
-/// The `x`-independent terms of the spline on one interval `[x0, x1]`.
+/// The spline on one interval `[x0, x1]` as a cubic in `b = x − x0` (power form):
+/// `z = z0 + b·(p1 + b·(p2 + b·p3))` with `p1 = (z1 − z0)/h − h·(2m0 + m1)/6`, `p2 = m0/2`,
+/// `p3 = (m1 − m0)/(6h)`, which is the textbook form
+/// `m0·a³/(6h) + m1·b³/(6h) + (z0/h − m0·h/6)·a + (z1/h − m1·h/6)·b` (`a = x1 − x`) multiplied
+/// out. Evaluated by Horner's rule: no division per evaluation (the textbook form takes five),
+/// the same values to rounding (a test holds them to a few units in the last place of the
+/// profile's scale).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Segment {
     x0: f64,
-    x1: f64,
+    /// `z0, p1, p2, p3`.
+    p: [f64; 4],
+    /// `2·p2 = m0`, `3·p3`, `6·p3` (slope and curvature).
     m0: f64,
-    m1: f64,
-    h: f64,
-    /// `2h`, `6h`.
-    h2: f64,
-    h6: f64,
-    /// `z0/h − m0·h/6`, `z1/h − m1·h/6`.
-    c0: f64,
-    c1: f64,
-    /// `(z1 − z0)/h`, `(m1 − m0)·h/6`.
-    d1: f64,
-    d2: f64,
+    p3x3: f64,
+    p3x6: f64,
 }
 
 impl Segment {
     fn new(x: [f64; 2], z: [f64; 2], m: [f64; 2]) -> Self {
         let ([x0, x1], [z0, z1], [m0, m1]) = (x, z, m);
         let h = x1 - x0;
+        let p3 = (m1 - m0) / (6.0 * h);
         Self {
             x0,
-            x1,
+            p: [z0, (z1 - z0) / h - h * (2.0 * m0 + m1) / 6.0, 0.5 * m0, p3],
             m0,
-            m1,
-            h,
-            h2: 2.0 * h,
-            h6: 6.0 * h,
-            c0: z0 / h - m0 * h / 6.0,
-            c1: z1 / h - m1 * h / 6.0,
-            d1: (z1 - z0) / h,
-            d2: (m1 - m0) * h / 6.0,
+            p3x3: 3.0 * p3,
+            p3x6: 6.0 * p3,
         }
     }
 }
@@ -272,31 +265,24 @@ impl Profile {
             return self.clamped(n - 1);
         }
         let i = match self.uniform {
-            Some((x0, dx)) => ((x_m - x0) / dx).floor().max(0.0) as usize,
+            // `as` truncates, which is the floor for the non-negative values `max` leaves
+            // (and maps NaN to 0, as before).
+            Some((x0, dx)) => ((x_m - x0) / dx).max(0.0) as usize,
             None => self.x_m.partition_point(|&k| k <= x_m).saturating_sub(1),
         }
         .min(n - 2);
         let Segment {
             x0,
-            x1,
+            p: [z0, p1, p2, p3],
             m0,
-            m1,
-            h,
-            h2,
-            h6,
-            c0,
-            c1,
-            d1,
-            d2,
+            p3x3,
+            p3x6,
         } = self.seg[i];
-        let a = x1 - x_m;
         let b = x_m - x0;
-        // The textbook form, `m0·a³/(6h) + m1·b³/(6h) + (z0/h − m0·h/6)·a + (z1/h − m1·h/6)·b`
-        // and its derivatives, with the interval's constants taken from `seg`.
         ProfilePoint {
-            z_m: m0 * a * a * a / h6 + m1 * b * b * b / h6 + c0 * a + c1 * b,
-            slope: -m0 * a * a / h2 + m1 * b * b / h2 + d1 - d2,
-            curvature_per_m: (m0 * a + m1 * b) / h,
+            z_m: z0 + b * (p1 + b * (p2 + b * p3)),
+            slope: p1 + b * (m0 + b * p3x3),
+            curvature_per_m: m0 + b * p3x6,
         }
     }
 
@@ -349,11 +335,11 @@ fn natural_spline_second_derivatives(x: &[f64], z: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
 
-    /// The evaluation with the interval constants kept gives, bit for bit, the textbook
-    /// spline expressions it replaced (uniform and non-uniform knots, inside the intervals
-    /// and on the knots).
+    /// The power-form evaluation gives the textbook spline expressions it replaced to a few
+    /// units in the last place of the profile's scale (uniform and non-uniform knots, inside
+    /// the intervals and on the knots), and the knot values themselves.
     #[test]
-    fn kept_interval_terms_give_the_textbook_bits() {
+    fn power_form_gives_the_textbook_spline() {
         let n = 200;
         let z: Vec<f64> = (0..n)
             .map(|i| 1e-3 * ((i as f64 * 0.37).sin() + 0.3 * (i as f64 * 1.91).cos()))
@@ -387,12 +373,24 @@ mod tests {
                     - (m1 - m0) * h / 6.0;
                 let curvature = (m0 * a + m1 * b) / h;
                 let got = p.eval(x_m);
-                assert_eq!(got.z_m.to_bits(), z_m.to_bits(), "z at {x_m}");
-                assert_eq!(got.slope.to_bits(), slope.to_bits(), "slope at {x_m}");
-                assert_eq!(
-                    got.curvature_per_m.to_bits(),
-                    curvature.to_bits(),
-                    "at {x_m}"
+                // Scales: |z| ≤ 1.3e-3 m; slopes and curvatures of these knots ≲ 0.1 and 1.
+                let close =
+                    |a: f64, b: f64, scale: f64| (a - b).abs() <= 8.0 * f64::EPSILON * scale;
+                assert!(
+                    close(got.z_m, z_m, 1.3e-3),
+                    "z at {x_m}: {} vs {z_m}",
+                    got.z_m
+                );
+                assert!(close(got.slope, slope, 0.1), "slope at {x_m}");
+                assert!(
+                    close(got.curvature_per_m, curvature, 1.0),
+                    "curvature at {x_m}"
+                );
+            }
+            for (x, z) in p.x_m.iter().zip(&p.z_m) {
+                assert!(
+                    (p.eval(*x).z_m - z).abs() <= 4.0 * f64::EPSILON * 1.3e-3,
+                    "knot {x}"
                 );
             }
         }
