@@ -42,7 +42,7 @@ use crate::signal::irregularity::{generate_profile, IrregularityConfig};
 use crate::signal::profile::Profile;
 use crate::signal::resonance;
 use crate::simulate::{pick_train, windowed};
-use crate::solver::coupled::{CoupledResponse, CoupledSystem};
+use crate::solver::coupled::{CoupledResponse, CoupledSystem, Histories};
 use crate::solver::profile::Smooth;
 use crate::solver::vehicle::{Consist, VehicleModel};
 use crate::solver::{moving_force, static_ref, Newmark};
@@ -524,11 +524,12 @@ impl<'i> SweepPlan<'i> {
         seed: Option<u64>,
         d_sta: f64,
         freqs: &[f64],
+        histories: Histories,
     ) -> (RunResult, Option<CoupledResponse>) {
         let resp: Result<CoupledResponse> = match sys {
             Some(sys) => match profile {
-                Some(prof) => sys.run(v, &windowed(s, prof)),
-                None => sys.run(v, &Smooth),
+                Some(prof) => sys.run_keeping(v, &windowed(s, prof), histories),
+                None => sys.run_keeping(v, &Smooth, histories),
             },
             None => moving_force::run(s, &self.axles, v, &self.newmark),
         };
@@ -630,6 +631,7 @@ pub fn assess(
                 seed,
                 statics[bi][ti],
                 &p.freqs,
+                Histories::Metrics,
             );
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(n, total);
@@ -741,6 +743,7 @@ pub fn rerun(
         seed,
         d_sta,
         &bp.freqs,
+        Histories::All,
     ))
 }
 

@@ -94,6 +94,17 @@ pub struct UnitHistory {
     pub carbody_displacement_m: Vec<f64>,
 }
 
+/// The vehicle histories a run keeps ([`CoupledSystem::run_keeping`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Histories {
+    /// Every history of [`UnitHistory`].
+    All,
+    /// Those the run metrics read ([`crate::metrics::compute`]): the carbody accelerations
+    /// at the centre and above the bogies. The bogie and carbody displacement histories stay
+    /// empty (an assessment's sweep keeps no more; a re-run for a report keeps all).
+    Metrics,
+}
+
 /// First loss of wheel–rail contact.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ContactLoss {
@@ -424,12 +435,26 @@ impl<'a> CoupledSystem<'a> {
     /// # Errors
     /// [`Error::Usage`] for a non-positive speed, [`Error::Diverged`] on unbounded growth.
     pub fn run(&self, speed_m_per_s: f64, profile: &dyn RailProfile) -> Result<CoupledResponse> {
+        self.run_keeping(speed_m_per_s, profile, Histories::All)
+    }
+
+    /// [`CoupledSystem::run`] keeping only the vehicle histories `histories` asks for (the
+    /// others are left empty); the dynamics, and every value kept, are the same.
+    ///
+    /// # Errors
+    /// As [`CoupledSystem::run`].
+    pub fn run_keeping(
+        &self,
+        speed_m_per_s: f64,
+        profile: &dyn RailProfile,
+        histories: Histories,
+    ) -> Result<CoupledResponse> {
         #[cfg(target_arch = "x86_64")]
         if crate::numeric::has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 and FMA, checked on the line above.
-            return unsafe { self.run_avx2(speed_m_per_s, profile) };
+            return unsafe { self.run_avx2(speed_m_per_s, profile, histories) };
         }
-        self.run_portable(speed_m_per_s, profile)
+        self.run_portable(speed_m_per_s, profile, histories)
     }
 
     /// [`CoupledSystem::run`] compiled for AVX2 and FMA: the time loop and every kernel it
@@ -452,8 +477,9 @@ impl<'a> CoupledSystem<'a> {
         &self,
         speed_m_per_s: f64,
         profile: &dyn RailProfile,
+        histories: Histories,
     ) -> Result<CoupledResponse> {
-        self.run_portable(speed_m_per_s, profile)
+        self.run_portable(speed_m_per_s, profile, histories)
     }
 
     /// The time loop of [`CoupledSystem::run`], for any CPU. Always inlined, so that
@@ -463,6 +489,7 @@ impl<'a> CoupledSystem<'a> {
         &self,
         speed_m_per_s: f64,
         profile: &dyn RailProfile,
+        histories: Histories,
     ) -> Result<CoupledResponse> {
         if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
             return Err(Error::Usage(format!(
@@ -509,6 +536,7 @@ impl<'a> CoupledSystem<'a> {
         let deck_probe = Probe::new(&s.deck, mid);
         let rail_probe = s.rail.as_ref().map(|r| Probe::new(r, mid));
         let cap = steps + 1;
+        let all = histories == Histories::All;
         let mut disp = Vec::with_capacity(cap);
         let mut acc = Vec::with_capacity(cap);
         let mut rail_disp = rail_probe.as_ref().map(|_| Vec::with_capacity(cap));
@@ -518,13 +546,14 @@ impl<'a> CoupledSystem<'a> {
             .map(|unit| {
                 let coach = matches!(unit.kind, UnitKind::Coach { .. });
                 let k = if coach { cap } else { 0 };
+                let (kb, kd) = if all { (k, cap) } else { (0, 0) };
                 UnitHistory {
                     carbody_centre_m_per_s2: Vec::with_capacity(cap),
                     carbody_rear_m_per_s2: Vec::with_capacity(k),
                     carbody_front_m_per_s2: Vec::with_capacity(k),
-                    bogie_rear_m_per_s2: Vec::with_capacity(k),
-                    bogie_front_m_per_s2: Vec::with_capacity(k),
-                    carbody_displacement_m: Vec::with_capacity(cap),
+                    bogie_rear_m_per_s2: Vec::with_capacity(kb),
+                    bogie_front_m_per_s2: Vec::with_capacity(kb),
+                    carbody_displacement_m: Vec::with_capacity(kd),
                 }
             })
             .collect();
@@ -535,12 +564,16 @@ impl<'a> CoupledSystem<'a> {
             for (h, unit) in units.iter_mut().zip(&consist.units) {
                 let o = unit.dof_offset;
                 h.carbody_centre_m_per_s2.push(qdd[o]);
-                h.carbody_displacement_m.push(q[o]);
+                if all {
+                    h.carbody_displacement_m.push(q[o]);
+                }
                 if let UnitKind::Coach { rear_m, front_m } = unit.kind {
                     h.carbody_rear_m_per_s2.push(qdd[o] - rear_m * qdd[o + 1]);
                     h.carbody_front_m_per_s2.push(qdd[o] + front_m * qdd[o + 1]);
-                    h.bogie_rear_m_per_s2.push(qdd[o + 2]);
-                    h.bogie_front_m_per_s2.push(qdd[o + 4]);
+                    if all {
+                        h.bogie_rear_m_per_s2.push(qdd[o + 2]);
+                        h.bogie_front_m_per_s2.push(qdd[o + 4]);
+                    }
                 }
             }
         };
@@ -1539,10 +1572,29 @@ mod tests {
         };
         let profile = generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap();
         let profile = crate::simulate::windowed(&s, &profile);
-        let portable = sys.run_portable(80.0, &profile).unwrap();
+        let portable = sys.run_portable(80.0, &profile, Histories::All).unwrap();
         // SAFETY: AVX2 support was checked above.
-        let avx2 = unsafe { sys.run_avx2(80.0, &profile) }.unwrap();
+        let avx2 = unsafe { sys.run_avx2(80.0, &profile, Histories::All) }.unwrap();
         // Debug prints every f64 exactly (and tells −0.0 from 0.0): a bitwise comparison.
         assert_eq!(format!("{portable:?}"), format!("{avx2:?}"));
+
+        // Keeping fewer histories changes nothing else: the full response with the bogie
+        // and displacement histories emptied is the lean one, bit for bit.
+        let lean = sys.run_keeping(80.0, &profile, Histories::Metrics).unwrap();
+        let mut full = avx2;
+        assert!(full
+            .units
+            .iter()
+            .all(|u| !u.bogie_front_m_per_s2.is_empty()));
+        for u in &mut full.units {
+            u.bogie_rear_m_per_s2.clear();
+            u.bogie_front_m_per_s2.clear();
+            u.carbody_displacement_m.clear();
+        }
+        assert!(lean
+            .units
+            .iter()
+            .all(|u| !u.carbody_rear_m_per_s2.is_empty()));
+        assert_eq!(format!("{full:?}"), format!("{lean:?}"));
     }
 }
