@@ -36,8 +36,9 @@ pub(super) const SPERLING: Case = Case {
     id: "SPERLING",
     title: "Sperling Wz of a pure sinusoid",
     subject: Subject::Engine,
-    about: "The production route of seed Eq. 11–12 (`signal::sperling::sperling_wz`: mean \
-            removed, FFT, B(f) between 0.5 and 30 Hz, RMS, Wz = 4.42·a_w^0.3) on a 20 s \
+    about: "The production route of seed Eq. 11–12 (`signal::sperling::sperling_wz`, the \
+            one-record case of the `sperling_wz_all` the run metrics use: mean removed, FFT, \
+            B(f) between 0.5 and 30 Hz, RMS by Parseval, Wz = 4.42·a_w^0.3) on a 20 s \
             sinusoid of 0.3 m/s² peak, against Sperling's single-frequency form \
             Wz = 0.896·(A³·F(f)/f)^0.1 with A in cm/s² (reference sheet §7). Tolerance 1 %, the \
             agreement the reference sheet claims for 1–10 Hz; it does not hold near the kink \
