@@ -58,15 +58,10 @@ impl BeamMesh {
     #[must_use]
     #[inline]
     pub fn locate(&self, x: f64) -> Option<(usize, f64)> {
-        let (x0, x1) = self.extent();
-        if !(x >= x0 && x <= x1) {
-            return None;
-        }
-        // partition_point: first node with x_m > x; the element starts one before it.
-        let p = self.x_m.partition_point(|&xn| xn <= x);
-        let e = p.saturating_sub(1).min(self.n_elements() - 1);
-        let xi = (x - self.x_m[e]) / self.element_length(e);
-        Some((e, xi.clamp(0.0, 1.0)))
+        // Bisection for the element (partition_point: the first node with x_m > x; the
+        // element starts one before it), then the walk of `locate_near` has nothing to do.
+        let mut e = self.x_m.partition_point(|&xn| xn <= x).saturating_sub(1);
+        self.locate_near(x, &mut e)
     }
 
     /// [`BeamMesh::locate`] for a point that moves a little between calls: the search walks
@@ -406,7 +401,8 @@ pub(crate) fn factor_error(what: &'static str) -> impl Fn(band::BandError) -> Er
 mod tests {
     use super::BeamMesh;
 
-    /// `locate_near` finds the element and ξ of `locate`, bit for bit, from any hint: a mesh
+    /// `locate_near` (and `locate`, which starts it from a bisection) finds the element and ξ
+    /// of the bisection, bit for bit, from any hint: a mesh
     /// with unequal elements (an approach, a span of another length, an approach), points
     /// on nodes, between them, at both ends and outside, walked forward in small steps (as a
     /// wheel moves) and visited in a scrambled order (hints far off).
@@ -423,18 +419,30 @@ mod tests {
         let mut points: Vec<f64> = mesh.x_m.clone();
         points.extend((0..2000).map(|i| x0 - 1.0 + f64::from(i) * 0.043));
         points.extend([x0, x1, x0 - 1e-12, x1 + 1e-12, f64::NAN]);
+        // The bisection written out on its own (what `locate` computed before it shared
+        // `locate_near`'s tail).
+        let bisection = |x: f64| {
+            if !(x >= x0 && x <= x1) {
+                return None;
+            }
+            let p = mesh.x_m.partition_point(|&xn| xn <= x);
+            let e = p.saturating_sub(1).min(mesh.n_elements() - 1);
+            let xi = (x - mesh.x_m[e]) / mesh.element_length(e);
+            Some((e, xi.clamp(0.0, 1.0)))
+        };
         let mut walked = 0;
         for &x in &points {
+            assert_eq!(mesh.locate(x), bisection(x), "locate, x = {x}");
             assert_eq!(
                 mesh.locate_near(x, &mut walked),
-                mesh.locate(x),
+                bisection(x),
                 "walked, x = {x}"
             );
         }
         for (k, &x) in points.iter().enumerate() {
             let mut hint = (k * 7919) % (mesh.n_elements() + 5);
             let got = mesh.locate_near(x, &mut hint);
-            assert_eq!(got, mesh.locate(x), "scrambled, x = {x}");
+            assert_eq!(got, bisection(x), "scrambled, x = {x}");
             if let Some((e, _)) = got {
                 assert_eq!(hint, e);
             }

@@ -114,6 +114,15 @@ impl SperlingIndex {
     }
 }
 
+/// `B(f)` inside the band `0.5 ≤ f ≤ 30 Hz` and 0 outside (module docs, step 3).
+fn band_weighting(f_hz: f64, direction: Direction) -> f64 {
+    if (BAND_LOW_HZ..=BAND_HIGH_HZ).contains(&f_hz) {
+        weighting(f_hz, direction)
+    } else {
+        0.0
+    }
+}
+
 /// B-weighted acceleration (steps 1–4 of the module docs), m/s².
 ///
 /// # Errors
@@ -138,14 +147,7 @@ pub fn weighted_acceleration(
         &centred,
         dt_s,
         Extension::Periodic,
-        |f| {
-            let g = if (BAND_LOW_HZ..=BAND_HIGH_HZ).contains(&f) {
-                weighting(f, direction)
-            } else {
-                0.0
-            };
-            Complex64::new(g, 0.0)
-        },
+        |f| Complex64::new(band_weighting(f, direction), 0.0),
     ))
 }
 
@@ -197,13 +199,8 @@ pub fn sperling_wz_all(
     let df = fs / n as f64;
     let b2: Vec<f64> = (0..n)
         .map(|k| {
-            let f = k.min(n - k) as f64 * df;
-            if (BAND_LOW_HZ..=BAND_HIGH_HZ).contains(&f) {
-                let b = weighting(f, direction);
-                b * b
-            } else {
-                0.0
-            }
+            let b = band_weighting(k.min(n - k) as f64 * df, direction);
+            b * b
         })
         .collect();
     let index = |sum_sq: f64| {

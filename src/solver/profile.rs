@@ -127,8 +127,9 @@ impl RailProfile for Windowed<'_> {
         }
         let p = self.inner.at(x_m);
         if (w, w1, w2) == (1.0, 0.0, 0.0) {
-            // Inside the tapers: the products below would give `p` itself for finite `p`
-            // (a finite profile is validated on input), so skip them.
+            // Between the tapers the products below would give `p` itself (1·z = z and
+            // 0·z + s = s for finite values; `Profile` rejects non-finite samples and the
+            // analytic profiles are finite at finite x; NaN stays NaN either way).
             return p;
         }
         ProfileSample {
