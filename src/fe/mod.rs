@@ -70,7 +70,7 @@ impl BeamMesh {
     /// time step, where the bisection of `locate` takes about log₂(elements) dependent loads.
     /// The same element and `ξ` as `locate`, bit for bit.
     #[must_use]
-    #[inline]
+    #[inline(always)]
     pub fn locate_near(&self, x: f64, hint: &mut usize) -> Option<(usize, f64)> {
         let (x0, x1) = self.extent();
         if !(x >= x0 && x <= x1) {

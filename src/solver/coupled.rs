@@ -882,7 +882,8 @@ impl<'a> CoupledSystem<'a> {
         lu_solve_in_place(&mut ws.cap, &mut ws.zy, r, rs);
         // u₊ = y − A⁻¹·(U·s). U·s is zero before the DOFs of the rearmost wheel on the beam,
         // so the forward sweep starts there (the rows before would only compute zeros).
-        ws.corr.fill(0.0);
+        // `corr` is all zeros here: it starts so and the subtraction below clears it.
+        debug_assert!(ws.corr.iter().all(|&c| c == 0.0));
         let mut first = usize::MAX;
         for (ob, &sk) in ws.on.iter().zip(&ws.zy) {
             for (&i, &nj) in ob.slots.iter().zip(&ob.n) {
@@ -896,8 +897,11 @@ impl<'a> CoupledSystem<'a> {
             .saturating_sub(ws.pad)
             .min(ws.u_new.len() - 2 * ws.pad);
         self.a_s.solve_padded_from(&mut ws.corr, first);
-        for (u, c) in ws.u_new.iter_mut().zip(&ws.corr) {
-            *u -= c;
+        // The subtraction leaves `corr` zero for the next step (one pass instead of a
+        // separate fill).
+        for (u, c) in ws.u_new.iter_mut().zip(ws.corr.iter_mut()) {
+            *u -= *c;
+            *c = 0.0;
         }
     }
 }
