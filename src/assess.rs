@@ -512,6 +512,12 @@ impl<'i> SweepPlan<'i> {
         }
     }
 
+    /// Distance from the first to the last axle of the train, m.
+    fn axle_spread_m(&self) -> f64 {
+        let offsets = self.axles.iter().map(|a| a.offset_m);
+        offsets.clone().fold(0.0, f64::max) - offsets.fold(f64::INFINITY, f64::min)
+    }
+
     /// One run: the response (the time histories) and its result row.
     #[allow(clippy::too_many_arguments)]
     fn run(
@@ -617,9 +623,20 @@ pub fn assess(
     }
     let total = jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let runs: Vec<RunResult> = jobs
-        .par_iter()
-        .map(|&(bi, ti, si, ki)| {
+    // Longest first: the runs differ 55:1 in length (2 to 110 m/s), and a long run started
+    // last keeps one thread busy while the others idle. The threads take the runs one at a
+    // time from this order (`par_bridge`), so the last to start are the shortest; the
+    // results go back to grid order, so the order of work changes no output.
+    let axle_spread_m = plan.axle_spread_m();
+    let order = longest_first(&jobs, |&(bi, ti, si, _)| {
+        let s = &structures[bi][ti];
+        run_cost(s, axle_spread_m, plans[bi].speeds[si], plan.newmark.dt_s)
+    });
+    let mut runs: Vec<(usize, RunResult)> = order
+        .into_iter()
+        .par_bridge()
+        .map(|j| {
+            let (bi, ti, si, ki) = jobs[j];
             let p = &plans[bi];
             let seed = seeds[ki];
             let (out, _) = plan.run(
@@ -635,9 +652,11 @@ pub fn assess(
             );
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(n, total);
-            out
+            (j, out)
         })
         .collect();
+    runs.sort_unstable_by_key(|&(j, _)| j);
+    let runs: Vec<RunResult> = runs.into_iter().map(|(_, r)| r).collect();
 
     // Aggregate per bridge.
     let id_refs: Vec<&str> = plan.rule_ids.iter().map(String::as_str).collect();
@@ -786,8 +805,7 @@ pub struct SweepOutline {
 /// As [`assess`] before its first run.
 pub fn outline(inv: &Inventory, codes: &Codes, overrides: &Overrides) -> Result<SweepOutline> {
     let plan = SweepPlan::new(inv, codes, overrides)?;
-    let offsets = plan.axles.iter().map(|a| a.offset_m);
-    let spread = offsets.clone().fold(0.0, f64::max) - offsets.fold(f64::INFINITY, f64::min);
+    let spread = plan.axle_spread_m();
     let bridges = inv
         .bridges
         .iter()
@@ -1238,10 +1256,42 @@ fn per_pair<T: Send>(
         .collect())
 }
 
+/// Indices of `jobs` by decreasing `cost`, equal costs in index order (a scheduling order:
+/// it decides which run starts when, never what a run computes).
+fn longest_first<J>(jobs: &[J], cost: impl Fn(&J) -> f64) -> Vec<usize> {
+    let costs: Vec<f64> = jobs.iter().map(cost).collect();
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(a.cmp(&b)));
+    order
+}
+
+/// Estimated cost of one run: its time steps times the per-step cost of the shard planner's
+/// model ([`crate::shard::CostModel::MEASURED`]); only the order of these numbers is used.
+fn run_cost(s: &Structure, axle_spread_m: f64, v: f64, dt_s: f64) -> f64 {
+    let (x0, x1) = s.running_beam().extent();
+    let steps = crate::solver::run_steps((x1 - x0 + axle_spread_m) / v, s.f1_hz, dt_s);
+    let m = crate::shard::CostModel::MEASURED;
+    steps as f64 * (m.step_s + m.step_dof_s * s.n_dof as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::solver::Stats;
+
+    /// The schedule is a permutation of the grid, longest first, ties in grid order (so it
+    /// does not depend on the sort's stability or on the thread count).
+    #[test]
+    fn runs_are_scheduled_longest_first() {
+        let speeds = [2.0, 110.0, 4.0, 2.0, 56.0, f64::NAN];
+        let order = longest_first(&speeds, |v| 1.0 / v);
+        // NaN sorts above every number under `total_cmp`.
+        assert_eq!(order, vec![5, 0, 3, 2, 4, 1]);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..speeds.len()).collect::<Vec<_>>());
+        assert!(longest_first::<f64>(&[], |v| *v).is_empty());
+    }
 
     /// An impact factor over a zero static reference is infinite: not a number JSON can
     /// hold, so the run is a failure that names the quantity, never a row with `null` that
