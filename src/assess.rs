@@ -1270,8 +1270,7 @@ fn longest_first<J>(jobs: &[J], cost: impl Fn(&J) -> f64) -> Vec<usize> {
 fn run_cost(s: &Structure, axle_spread_m: f64, v: f64, dt_s: f64) -> f64 {
     let (x0, x1) = s.running_beam().extent();
     let steps = crate::solver::run_steps((x1 - x0 + axle_spread_m) / v, s.f1_hz, dt_s);
-    let m = crate::shard::CostModel::MEASURED;
-    steps as f64 * (m.step_s + m.step_dof_s * s.n_dof as f64)
+    crate::shard::CostModel::MEASURED.run_s(steps, s.n_dof)
 }
 
 #[cfg(test)]

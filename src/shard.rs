@@ -330,14 +330,20 @@ impl CostModel {
         )
     }
 
+    /// Estimated seconds of one run of `steps` time steps on a structure of `dofs` degrees of
+    /// freedom, on one thread.
+    #[must_use]
+    pub fn run_s(&self, steps: usize, dofs: usize) -> f64 {
+        steps as f64 * (self.step_s + self.step_dof_s * dofs as f64)
+    }
+
     /// Estimated seconds of one bridge's sweep on one thread.
     #[must_use]
     pub fn bridge_s(&self, o: &SweepOutline, b: &BridgeOutline) -> f64 {
         let mut t = 0.0;
         for &(length, dofs) in &b.structures {
-            let per_step = self.step_s + self.step_dof_s * dofs as f64;
             for &v in &b.speeds_m_per_s {
-                t += Self::steps(o, b, length, v) as f64 * per_step;
+                t += self.run_s(Self::steps(o, b, length, v), dofs);
             }
         }
         t * o.seeds as f64

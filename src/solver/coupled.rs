@@ -1173,7 +1173,8 @@ struct Workspace {
     pad: usize,
     /// `u₊` (and on the way `b`, then `y = A⁻¹·b`), padded.
     u_new: Vec<f64>,
-    /// `A⁻¹·U·s`, padded.
+    /// `A⁻¹·U·s`, padded; all zeros between steps (the subtraction in
+    /// [`CoupledSystem::woodbury`] clears it).
     corr: Vec<f64>,
     fv: Vec<f64>,
     q_new: Vec<f64>,
