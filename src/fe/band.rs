@@ -825,6 +825,69 @@ mod tests {
         }
     }
 
+    /// Rows that take two pairs in turn (a uniform two-DOF-per-node mesh, as a rail on an
+    /// approach) go to the kernel that keeps both pairs in registers, only where the pattern
+    /// holds, and give the portable kernel's bits; stretches of every length around the
+    /// kernel's quads and its minimum.
+    #[test]
+    fn alternating_rows_kernel_equals_portable_bit_for_bit() {
+        let beam = |n: usize, s: f64| {
+            let mut m = SymBand::zeros(n, 3);
+            for i in 0..n {
+                let (w, k) = (i % 2 == 0, i as f64);
+                // Two ends that differ from the rest (the rows of a mesh's boundary).
+                let end = if i < 3 || i + 3 >= n {
+                    1.0 + 0.01 * k
+                } else {
+                    1.0
+                };
+                m.add(i, i, s * if w { 12.0 } else { 4.0 } * end);
+                for d in 1..=3.min(i) {
+                    let c = if (i - d) % 2 == 0 { 6.0 } else { -2.0 } / d as f64;
+                    m.add(i, i - d, s * c * if w { 1.0 } else { 0.7 });
+                }
+            }
+            m
+        };
+        for n in [2, 9, 13, 14, 15, 16, 17, 18, 31, 64] {
+            let (a, b) = (beam(n, 1.0), beam(n, 0.03));
+            let p = FusedPair::new(&a, &b);
+            let alt: usize = p
+                .runs
+                .iter()
+                .zip(&p.alternating)
+                .filter(|(_, &a)| a)
+                .map(|(r, _)| r.end - r.start)
+                .sum();
+            assert_eq!(
+                alt > 0,
+                n >= 6 + ALTERNATING_MIN,
+                "n = {n}: {alt} rows alternate"
+            );
+            for (r, &a) in p.runs.iter().zip(&p.alternating).filter(|(_, &a)| a) {
+                assert!(a && r.end - r.start >= ALTERNATING_MIN);
+                assert!((r.start + 2..r.end).all(|j| p.row_at[j] == p.row_at[j - 2]));
+            }
+            let z = vec![0.0; p.padding()];
+            let pad = |v: Vec<f64>| [z.clone(), v, z.clone()].concat();
+            let x = pad((0..n).map(|i| (i as f64 * 0.3).sin()).collect());
+            let y = pad((0..n).map(|i| (i as f64 * 0.9).cos() * 1e3).collect());
+            let (mut fast, mut portable) = (vec![0.0; n], vec![0.0; n]);
+            p.mul2(&x, &y, &mut fast);
+            p.mul2_with(false, &x, &y, &mut portable);
+            let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&portable), "n = {n}");
+            // And the product itself (the split changed no row).
+            let (mut ax, mut by) = (vec![0.0; n], vec![0.0; n]);
+            a.mul_vec(&x[p.padding()..p.padding() + n], &mut ax);
+            b.mul_vec(&y[p.padding()..p.padding() + n], &mut by);
+            for i in 0..n {
+                let e = ax[i] + by[i];
+                assert!((portable[i] - e).abs() <= 1e-13 * e.abs().max(1.0), "{i}");
+            }
+        }
+    }
+
     /// A matrix whose rows repeat (a uniform mesh) is stored with one copy per distinct row,
     /// and the product is unchanged.
     #[test]
@@ -903,6 +966,10 @@ pub struct FusedPair {
     pool: Vec<Line>,
     /// Per row, where its pair starts in `pool`.
     row_at: Vec<usize>,
+    /// Per run: whether its rows take two pairs in turn (`row_at` of period 2), as the rail
+    /// rows of a uniform approach do (deflection and rotation rows alternate). Such a run of
+    /// 8 coefficients a row keeps its two pairs in registers ([`mul2_run_avx2`]).
+    alternating: Vec<bool>,
 }
 
 /// Eight values on one 64-byte cache line.
@@ -1042,6 +1109,123 @@ unsafe fn mul2_run_avx2(
     true
 }
 
+/// Runs of 8 coefficients a row (half-width 3) split where their rows take two pairs in turn
+/// for at least [`ALTERNATING_MIN`] rows, those stretches marked; other runs as they are. The
+/// rows and their order are unchanged, so the product is too.
+fn split_alternating(runs: &[Run], row_at: &[usize]) -> (Vec<Run>, Vec<bool>) {
+    let (mut out, mut alt) = (Vec::new(), Vec::new());
+    let mut push = |start: usize, end: usize, width: usize, a: bool| {
+        if start < end {
+            out.push(Run {
+                start,
+                end,
+                width,
+                offset: 0,
+            });
+            alt.push(a);
+        }
+    };
+    for r in runs {
+        if padded_row(r.width) != 8 {
+            push(r.start, r.end, r.width, false);
+            continue;
+        }
+        let mut from = r.start;
+        let mut i = r.start;
+        while i < r.end {
+            // The longest stretch from i with row_at of period 2.
+            let mut j = (i + 2).min(r.end);
+            while j < r.end && row_at[j] == row_at[j - 2] {
+                j += 1;
+            }
+            if j - i >= ALTERNATING_MIN {
+                push(from, i, r.width, false);
+                push(i, j, r.width, true);
+                from = j;
+                i = j;
+            } else {
+                i += 1;
+            }
+        }
+        push(from, r.end, r.width, false);
+    }
+    (out, alt)
+}
+
+/// Shortest stretch of alternating rows worth its own kernel (loading the two pairs costs
+/// what four rows' coefficient loads do).
+const ALTERNATING_MIN: usize = 8;
+
+/// [`mul2_run_avx2`] for a run of 8 coefficients a row whose rows take two pairs in turn
+/// (`at` of period 2): the two pairs' eight 4-wide coefficient vectors are loaded once and kept
+/// in registers, so a row loads only its inputs. The same multiply–adds in the same order and
+/// the same reductions, so the same bits.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; `pool` and `at` a [`FusedPair`]'s pool and a run's
+/// offsets into it, every `at[j] = at[j mod 2]`, `x.len() = y.len() = at.len() + 7`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn mul2_alternating_avx2(pool: &[f64], at: &[usize], x: &[f64], y: &[f64], out: &mut [f64]) {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
+        _mm256_hadd_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
+        _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
+    };
+    let rows = out.len();
+    assert!(rows >= 2 && at.len() == rows && x.len() == rows + 7 && y.len() == x.len());
+    debug_assert!(at.iter().enumerate().all(|(j, &o)| o == at[j % 2]));
+    assert!(at[0] + 16 <= pool.len() && at[1] + 16 <= pool.len());
+    // SAFETY: at[0] + 16 and at[1] + 16 are within the pool (checked above).
+    let coef = |o: usize| unsafe {
+        let pa = pool.as_ptr().add(o);
+        [
+            _mm256_loadu_pd(pa),
+            _mm256_loadu_pd(pa.add(4)),
+            _mm256_loadu_pd(pa.add(8)),
+            _mm256_loadu_pd(pa.add(12)),
+        ]
+    };
+    let (even, odd) = (coef(at[0]), coef(at[1]));
+    // Row j's lane sums: A's two chunks on x, then B's two on y, as in `mul2_run_avx2`.
+    // SAFETY: j < rows, so x[j..j + 8] and y[j..j + 8] are in bounds.
+    let sums = |j: usize, c: &[__m256d; 4]| unsafe {
+        let (px, py) = (x.as_ptr().add(j), y.as_ptr().add(j));
+        let mut s = _mm256_set1_pd(-0.0);
+        s = _mm256_fmadd_pd(c[0], _mm256_loadu_pd(px), s);
+        s = _mm256_fmadd_pd(c[1], _mm256_loadu_pd(px.add(4)), s);
+        s = _mm256_fmadd_pd(c[2], _mm256_loadu_pd(py), s);
+        _mm256_fmadd_pd(c[3], _mm256_loadu_pd(py.add(4)), s)
+    };
+    let quads = rows / 4;
+    for g in 0..quads {
+        let j = 4 * g;
+        let (p, q, r, t) = (
+            sums(j, &even),
+            sums(j + 1, &odd),
+            sums(j + 2, &even),
+            sums(j + 3, &odd),
+        );
+        // The reduction of `mul2_run_avx2`'s quads.
+        let pq = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(p, q),
+            _mm256_permute2f128_pd::<0x31>(p, q),
+        );
+        let rt = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(r, t),
+            _mm256_permute2f128_pd::<0x31>(r, t),
+        );
+        let v = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(pq, rt));
+        // SAFETY: j + 3 < rows = out.len().
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(j), v) };
+    }
+    for (j, o) in out.iter_mut().enumerate().skip(4 * quads) {
+        let s = sums(j, if j % 2 == 0 { &even } else { &odd });
+        let u = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd::<1>(s));
+        *o = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
+    }
+}
+
 /// Coefficients per row of a [`FusedPair`] run of half-width `h`: `2h + 1` rounded up to a
 /// multiple of 4.
 fn padded_row(h: usize) -> usize {
@@ -1118,12 +1302,14 @@ impl FusedPair {
             .chunks_exact(8)
             .map(|c| Line(c.try_into().expect("eight values")))
             .collect();
+        let (runs, alternating) = split_alternating(&rows.runs, &row_at);
         Self {
             n,
             bw,
-            runs: rows.runs,
+            runs,
             pool,
             row_at,
+            alternating,
         }
     }
 
@@ -1172,7 +1358,7 @@ impl FusedPair {
         let p = self.padding();
         assert!(x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n);
         let pool = self.pool();
-        for r in &self.runs {
+        for (r, &alternating) in self.runs.iter().zip(&self.alternating) {
             let m = padded_row(r.width);
             let at = &self.row_at[r.start..r.end];
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
@@ -1181,11 +1367,18 @@ impl FusedPair {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (checked above); `pool` and `at` are
-                // this pair's.
+                // this pair's, and an alternating run has 8 coefficients a row and rows of
+                // period 2 (`split_alternating`).
+                if alternating {
+                    unsafe { mul2_alternating_avx2(pool, at, x, y, o) };
+                    continue;
+                }
                 if unsafe { mul2_run_avx2(m, pool, at, x, y, o) } {
                     continue;
                 }
             }
+            #[cfg(not(target_arch = "x86_64"))]
+            let _ = alternating;
             // Literal lengths for the common widths, so that the inlined kernel unrolls.
             match m {
                 4 => mul2_run(4, pool, at, x, y, o),
