@@ -804,6 +804,22 @@ mod tests {
 
     /// The AVX2 product kernel must give the portable kernel's bits (results would otherwise
     /// depend on the machine), on runs of both widths and of lengths not divisible by four.
+    /// The fused product of `p` (order `n`) on fixed inputs by [`FusedPair::mul2`] (the AVX2
+    /// kernels where the CPU has them) and by the portable kernel, asserted bit for bit equal;
+    /// returns the padded inputs and the portable product.
+    fn fast_equals_portable(p: &FusedPair, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let z = vec![0.0; p.padding()];
+        let pad = |v: Vec<f64>| [z.clone(), v, z.clone()].concat();
+        let x = pad((0..n).map(|i| (i as f64 * 0.3).sin()).collect());
+        let y = pad((0..n).map(|i| (i as f64 * 0.9).cos() * 1e3).collect());
+        let (mut fast, mut portable) = (vec![0.0; n], vec![0.0; n]);
+        p.mul2(&x, &y, &mut fast);
+        p.mul2_with(false, &x, &y, &mut portable);
+        let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&fast), bits(&portable), "n = {n}");
+        (x, y, portable)
+    }
+
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn fused_product_avx2_equals_portable_bit_for_bit() {
@@ -813,15 +829,7 @@ mod tests {
         for n in [5, 50, 53] {
             let (a, b) = (two_widths(n, 7), spd(n, 7));
             let p = FusedPair::new(&a, &b);
-            let z = vec![0.0; p.padding()];
-            let pad = |v: Vec<f64>| [z.clone(), v, z.clone()].concat();
-            let x = pad((0..n).map(|i| (i as f64 * 0.3).sin()).collect());
-            let y = pad((0..n).map(|i| (i as f64 * 0.9).cos() * 1e3).collect());
-            let (mut fast, mut portable) = (vec![0.0; n], vec![0.0; n]);
-            p.mul2(&x, &y, &mut fast);
-            p.mul2_with(false, &x, &y, &mut portable);
-            let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&fast), bits(&portable), "n = {n}");
+            fast_equals_portable(&p, n);
         }
     }
 
@@ -868,15 +876,7 @@ mod tests {
                 assert!(a && r.end - r.start >= ALTERNATING_MIN);
                 assert!((r.start + 2..r.end).all(|j| p.row_at[j] == p.row_at[j - 2]));
             }
-            let z = vec![0.0; p.padding()];
-            let pad = |v: Vec<f64>| [z.clone(), v, z.clone()].concat();
-            let x = pad((0..n).map(|i| (i as f64 * 0.3).sin()).collect());
-            let y = pad((0..n).map(|i| (i as f64 * 0.9).cos() * 1e3).collect());
-            let (mut fast, mut portable) = (vec![0.0; n], vec![0.0; n]);
-            p.mul2(&x, &y, &mut fast);
-            p.mul2_with(false, &x, &y, &mut portable);
-            let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&fast), bits(&portable), "n = {n}");
+            let (x, y, portable) = fast_equals_portable(&p, n);
             // And the product itself (the split changed no row).
             let (mut ax, mut by) = (vec![0.0; n], vec![0.0; n]);
             a.mul_vec(&x[p.padding()..p.padding() + n], &mut ax);
@@ -1041,10 +1041,7 @@ unsafe fn mul2_run_avx2(
         out: &mut [f64],
     ) {
         use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
-            _mm256_hadd_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
-            _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64,
-            _mm_unpackhi_pd,
+            _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_storeu_pd,
         };
         let rows = out.len();
         assert!(N % 4 == 0 && at.len() == rows && x.len() == rows + N - 1 && y.len() == x.len());
@@ -1067,31 +1064,15 @@ unsafe fn mul2_run_avx2(
                 s
             }
         };
-        // Rows p, q: `lo = (p0, p1, q0, q1)`, `hi = (p2, p3, q2, q3)`, `lo + hi =
-        // (p0 + p2, p1 + p3, q0 + q2, q1 + q3)`; `hadd` of the (p, q) and (r, t) vectors gives
-        // `(P, R, Q, T)` with `P = (p0 + p2) + (p1 + p3)`, the reduction of `mul2_run`; a
-        // permute puts the four in row order.
         let quads = rows / 4;
         for g in 0..quads {
             let j = 4 * g;
-            let (p, q, r, t) = (sums(j), sums(j + 1), sums(j + 2), sums(j + 3));
-            let pq = _mm256_add_pd(
-                _mm256_permute2f128_pd::<0x20>(p, q),
-                _mm256_permute2f128_pd::<0x31>(p, q),
-            );
-            let rt = _mm256_add_pd(
-                _mm256_permute2f128_pd::<0x20>(r, t),
-                _mm256_permute2f128_pd::<0x31>(r, t),
-            );
-            let v = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(pq, rt));
+            let v = reduce4(sums(j), sums(j + 1), sums(j + 2), sums(j + 3));
             // SAFETY: j + 3 < rows = out.len().
             unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(j), v) };
         }
         for (j, o) in out.iter_mut().enumerate().skip(4 * quads) {
-            let s = sums(j);
-            // (s0 + s2, s1 + s3), then their sum: the reduction of `mul2_run`.
-            let u = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd::<1>(s));
-            *o = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
+            *o = reduce1(sums(j));
         }
     }
     // SAFETY (all arms): this function has AVX2 and FMA, and the caller passes a FusedPair's
@@ -1156,6 +1137,46 @@ fn split_alternating(runs: &[Run], row_at: &[usize]) -> (Vec<Run>, Vec<bool>) {
 /// what four rows' coefficient loads do).
 const ALTERNATING_MIN: usize = 8;
 
+/// The reductions of four rows' lane sums, in row order: rows p, q give `lo = (p0, p1, q0,
+/// q1)`, `hi = (p2, p3, q2, q3)`, `lo + hi = (p0 + p2, p1 + p3, q0 + q2, q1 + q3)`; `hadd` of
+/// the (p, q) and (r, t) vectors gives `(P, R, Q, T)` with `P = (p0 + p2) + (p1 + p3)`, the
+/// reduction of [`mul2_run`]; a permute puts the four in row order.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn reduce4(
+    p: std::arch::x86_64::__m256d,
+    q: std::arch::x86_64::__m256d,
+    r: std::arch::x86_64::__m256d,
+    t: std::arch::x86_64::__m256d,
+) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_hadd_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
+    };
+    let pq = _mm256_add_pd(
+        _mm256_permute2f128_pd::<0x20>(p, q),
+        _mm256_permute2f128_pd::<0x31>(p, q),
+    );
+    let rt = _mm256_add_pd(
+        _mm256_permute2f128_pd::<0x20>(r, t),
+        _mm256_permute2f128_pd::<0x31>(r, t),
+    );
+    _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(pq, rt))
+}
+
+/// One row's reduction, `(s0 + s2) + (s1 + s3)`, as in [`mul2_run`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn reduce1(s: std::arch::x86_64::__m256d) -> f64 {
+    use std::arch::x86_64::{
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64,
+        _mm_unpackhi_pd,
+    };
+    let u = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd::<1>(s));
+    _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)))
+}
+
 /// [`mul2_run_avx2`] for a run of 8 coefficients a row whose rows take two pairs in turn
 /// (`at` of period 2): the two pairs' eight 4-wide coefficient vectors are loaded once and kept
 /// in registers, so a row loads only its inputs. The same multiply–adds in the same order and
@@ -1168,9 +1189,7 @@ const ALTERNATING_MIN: usize = 8;
 #[target_feature(enable = "avx2,fma")]
 unsafe fn mul2_alternating_avx2(pool: &[f64], at: &[usize], x: &[f64], y: &[f64], out: &mut [f64]) {
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
-        _mm256_hadd_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
-        _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd,
+        __m256d, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_storeu_pd,
     };
     let rows = out.len();
     assert!(rows >= 2 && at.len() == rows && x.len() == rows + 7 && y.len() == x.len());
@@ -1200,29 +1219,13 @@ unsafe fn mul2_alternating_avx2(pool: &[f64], at: &[usize], x: &[f64], y: &[f64]
     let quads = rows / 4;
     for g in 0..quads {
         let j = 4 * g;
-        let (p, q, r, t) = (
-            sums(j, &even),
-            sums(j + 1, &odd),
-            sums(j + 2, &even),
-            sums(j + 3, &odd),
-        );
-        // The reduction of `mul2_run_avx2`'s quads.
-        let pq = _mm256_add_pd(
-            _mm256_permute2f128_pd::<0x20>(p, q),
-            _mm256_permute2f128_pd::<0x31>(p, q),
-        );
-        let rt = _mm256_add_pd(
-            _mm256_permute2f128_pd::<0x20>(r, t),
-            _mm256_permute2f128_pd::<0x31>(r, t),
-        );
-        let v = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(pq, rt));
+        let (p, q) = (sums(j, &even), sums(j + 1, &odd));
+        let v = reduce4(p, q, sums(j + 2, &even), sums(j + 3, &odd));
         // SAFETY: j + 3 < rows = out.len().
         unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(j), v) };
     }
     for (j, o) in out.iter_mut().enumerate().skip(4 * quads) {
-        let s = sums(j, if j % 2 == 0 { &even } else { &odd });
-        let u = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd::<1>(s));
-        *o = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
+        *o = reduce1(sums(j, if j % 2 == 0 { &even } else { &odd }));
     }
 }
 
