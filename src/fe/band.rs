@@ -802,8 +802,6 @@ mod tests {
         }
     }
 
-    /// The AVX2 product kernel must give the portable kernel's bits (results would otherwise
-    /// depend on the machine), on runs of both widths and of lengths not divisible by four.
     /// The fused product of `p` (order `n`) on fixed inputs by [`FusedPair::mul2`] (the AVX2
     /// kernels where the CPU has them) and by the portable kernel, asserted bit for bit equal;
     /// returns the padded inputs and the portable product.
@@ -820,6 +818,8 @@ mod tests {
         (x, y, portable)
     }
 
+    /// The AVX2 product kernel must give the portable kernel's bits (results would otherwise
+    /// depend on the machine), on runs of both widths and of lengths not divisible by four.
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn fused_product_avx2_equals_portable_bit_for_bit() {
@@ -867,6 +867,9 @@ mod tests {
                 .filter(|(_, &a)| a)
                 .map(|(r, _)| r.end - r.start)
                 .sum();
+            // Rows 3..n − 3 are alike in period 2 (the first three lack part of the lower
+            // band, the last three part of the upper one, and their diagonals differ), so
+            // the split takes them exactly when there are ALTERNATING_MIN of them.
             assert_eq!(
                 alt > 0,
                 n >= 6 + ALTERNATING_MIN,
@@ -1137,31 +1140,30 @@ fn split_alternating(runs: &[Run], row_at: &[usize]) -> (Vec<Run>, Vec<bool>) {
 /// what four rows' coefficient loads do).
 const ALTERNATING_MIN: usize = 8;
 
-/// The reductions of four rows' lane sums, in row order: rows p, q give `lo = (p0, p1, q0,
-/// q1)`, `hi = (p2, p3, q2, q3)`, `lo + hi = (p0 + p2, p1 + p3, q0 + q2, q1 + q3)`; `hadd` of
-/// the (p, q) and (r, t) vectors gives `(P, R, Q, T)` with `P = (p0 + p2) + (p1 + p3)`, the
-/// reduction of [`mul2_run`]; a permute puts the four in row order.
+/// The reductions of four rows' lane sums, in row order: rows p and r give `(p0 + p2,
+/// p1 + p3, r0 + r2, r1 + r3)` (their low and high halves added), rows q and t likewise, and
+/// `hadd` of the two is `(P, Q, R, T)` with `P = (p0 + p2) + (p1 + p3)`, the reduction of
+/// [`mul2_run`] and of [`dot`]. Shared by the AVX2 product kernels and the coach rows of the
+/// coupled solver.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn reduce4(
+pub(crate) fn reduce4(
     p: std::arch::x86_64::__m256d,
     q: std::arch::x86_64::__m256d,
     r: std::arch::x86_64::__m256d,
     t: std::arch::x86_64::__m256d,
 ) -> std::arch::x86_64::__m256d {
-    use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_hadd_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
-    };
-    let pq = _mm256_add_pd(
-        _mm256_permute2f128_pd::<0x20>(p, q),
-        _mm256_permute2f128_pd::<0x31>(p, q),
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_hadd_pd, _mm256_permute2f128_pd};
+    let pr = _mm256_add_pd(
+        _mm256_permute2f128_pd::<0x20>(p, r),
+        _mm256_permute2f128_pd::<0x31>(p, r),
     );
-    let rt = _mm256_add_pd(
-        _mm256_permute2f128_pd::<0x20>(r, t),
-        _mm256_permute2f128_pd::<0x31>(r, t),
+    let qt = _mm256_add_pd(
+        _mm256_permute2f128_pd::<0x20>(q, t),
+        _mm256_permute2f128_pd::<0x31>(q, t),
     );
-    _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(pq, rt))
+    _mm256_hadd_pd(pr, qt)
 }
 
 /// One row's reduction, `(s0 + s2) + (s1 + s3)`, as in [`mul2_run`].

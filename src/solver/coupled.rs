@@ -1040,10 +1040,9 @@ unsafe fn coach_rows_avx2(
     out: &mut [f64; COACH_DOFS],
 ) {
     use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
-        _mm256_hadd_pd, _mm256_insertf128_pd, _mm256_loadu_pd, _mm256_permute2f128_pd,
-        _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_fmadd_pd, _mm_hadd_pd, _mm_loadu_pd,
-        _mm_storeu_pd,
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd, _mm256_insertf128_pd,
+        _mm256_loadu_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm_add_pd, _mm_fmadd_pd, _mm_hadd_pd,
+        _mm_loadu_pd, _mm_storeu_pd,
     };
     const _: () = assert!(COACH_DOFS == 10, "the kernel is written for 10 DOFs");
     let xp = x.as_ptr();
@@ -1064,18 +1063,8 @@ unsafe fn coach_rows_avx2(
         }};
     }
     for i in [0, 4] {
-        let (p, q, r, s) = (lanes!(i), lanes!(i + 1), lanes!(i + 2), lanes!(i + 3));
-        // (p0 + p2, p1 + p3, r0 + r2, r1 + r3), likewise for q and s; hadd then gives
-        // ((p0 + p2) + (p1 + p3), (q…), (r…), (s…)).
-        let u = _mm256_add_pd(
-            _mm256_permute2f128_pd::<0x20>(p, r),
-            _mm256_permute2f128_pd::<0x31>(p, r),
-        );
-        let w = _mm256_add_pd(
-            _mm256_permute2f128_pd::<0x20>(q, s),
-            _mm256_permute2f128_pd::<0x31>(q, s),
-        );
-        _mm256_storeu_pd(out.as_mut_ptr().add(i), _mm256_hadd_pd(u, w));
+        let v = crate::fe::band::reduce4(lanes!(i), lanes!(i + 1), lanes!(i + 2), lanes!(i + 3));
+        _mm256_storeu_pd(out.as_mut_ptr().add(i), v);
     }
     let (p, q) = (lanes!(8), lanes!(9));
     let u = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd::<1>(p));
