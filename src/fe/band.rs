@@ -12,6 +12,9 @@
 
 use thiserror::Error;
 
+mod twin;
+pub use twin::TwinLdl;
+
 /// Failure of a banded factorisation.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum BandError {
@@ -163,6 +166,13 @@ impl SymBand {
     /// # Errors
     /// [`BandError::NonPositivePivot`] if the matrix is not positive definite.
     pub fn factor(&self) -> Result<LdlBand, BandError> {
+        let (l, d) = self.factor_raw()?;
+        Ok(LdlBand::new(self.n, self.bw, &l, d))
+    }
+
+    /// The elimination of [`SymBand::factor`]: `L` in this matrix's band layout (unit
+    /// diagonal) and `D`.
+    fn factor_raw(&self) -> Result<(Vec<f64>, Vec<f64>), BandError> {
         let n = self.n;
         let bw = self.bw;
         let mut l = self.data.clone();
@@ -191,7 +201,7 @@ impl SymBand {
             d[i] = s;
             l[i * w + bw] = 1.0;
         }
-        Ok(LdlBand::new(n, bw, &l, d))
+        Ok((l, d))
     }
 }
 

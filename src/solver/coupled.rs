@@ -42,7 +42,7 @@ use super::profile::RailProfile;
 use super::vehicle::{Consist, UnitKind, COACH_DOFS};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
-use crate::fe::band::{dot, FusedPair, LdlBand};
+use crate::fe::band::{dot, FusedPair, TwinLdl};
 use crate::fe::beam::{dot4, Shape};
 use crate::fe::{factor_error, Structure};
 
@@ -53,7 +53,7 @@ pub struct CoupledSystem<'a> {
     consist: &'a Consist,
     newmark: Newmark,
     c: NewmarkCoefficients,
-    a_s: LdlBand,
+    a_s: TwinLdl,
     /// `M` and `C` fused for the right-hand side.
     mc: FusedPair,
     /// Receptance table `A⁻¹` among running-beam DOFs, row-major `nr × nr`. The DOFs are
@@ -275,7 +275,7 @@ impl<'a> CoupledSystem<'a> {
             .plus_scaled(c.a0, &structure.mass)
             .plus_scaled(c.a1, &structure.damping);
         let a_s = a
-            .factor()
+            .factor_twin()
             .map_err(factor_error("effective structural matrix"))?;
         let mc = FusedPair::new(&structure.mass, &structure.damping);
         // The right-hand side is formed in the padded vector the solve works on.
@@ -291,7 +291,7 @@ impl<'a> CoupledSystem<'a> {
         for &(lj, g) in &free {
             x.fill(0.0);
             x[g] = 1.0;
-            a_s.solve_sparse_rhs_in_place(&mut x, g);
+            a_s.solve_sparse_rhs_in_place(&mut x, g, g);
             for &(li, gi) in &free {
                 r_table[li * nr + lj] = x[gi];
             }
@@ -884,19 +884,20 @@ impl<'a> CoupledSystem<'a> {
         // so the forward sweep starts there (the rows before would only compute zeros).
         // `corr` is all zeros here: it starts so and the subtraction below clears it.
         debug_assert!(ws.corr.iter().all(|&c| c == 0.0));
-        let mut first = usize::MAX;
+        let (mut first, mut last) = (usize::MAX, 0);
         for (ob, &sk) in ws.on.iter().zip(&ws.zy) {
             for (&i, &nj) in ob.slots.iter().zip(&ob.n) {
                 ws.corr[i] += sk * nj;
                 if nj != 0.0 {
                     first = first.min(i);
+                    last = last.max(i);
                 }
             }
         }
-        let first = first
-            .saturating_sub(ws.pad)
-            .min(ws.u_new.len() - 2 * ws.pad);
-        self.a_s.solve_padded_from(&mut ws.corr, first);
+        let n = ws.u_new.len() - 2 * ws.pad;
+        let first = first.saturating_sub(ws.pad).min(n);
+        let last = last.saturating_sub(ws.pad).min(n.saturating_sub(1));
+        self.a_s.solve_padded_range(&mut ws.corr, first, last);
         // The subtraction leaves `corr` zero for the next step (one pass instead of a
         // separate fill).
         for (u, c) in ws.u_new.iter_mut().zip(ws.corr.iter_mut()) {
@@ -1158,7 +1159,7 @@ struct StepInputs<'a> {
 
 /// Scratch memory of the step solve, reused every step.
 struct Workspace {
-    /// Zeros on each side of the padded structural vectors ([`LdlBand::solve_padded`]).
+    /// Zeros on each side of the padded structural vectors ([`TwinLdl::solve_padded`]).
     pad: usize,
     /// `u₊` (and on the way `b`, then `y = A⁻¹·b`), padded.
     u_new: Vec<f64>,
