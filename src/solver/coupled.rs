@@ -1296,10 +1296,13 @@ fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) 
         }
         step.rows(pivot_row, tail, b_tail, rs);
     }
+    // Back-substitution, each row's terms from the last column to the first: all but the
+    // last term use values final long before, so only that term and the division wait on the
+    // row below (in column order, the whole row's chain of multiply–adds did).
     for k in (0..r).rev() {
         let row = &a[k * rs + k + 1..k * rs + r];
         let mut s = b[k];
-        for (&akj, &bj) in row.iter().zip(&b[k + 1..]) {
+        for (&akj, &bj) in row.iter().zip(&b[k + 1..]).rev() {
             s = (-akj).mul_add(bj, s);
         }
         b[k] = s / a[k * rs + k];
