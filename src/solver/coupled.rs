@@ -826,9 +826,13 @@ impl<'a> CoupledSystem<'a> {
     fn woodbury(&self, ws: &mut Workspace) {
         let r = ws.on.len();
         let nr = self.nr;
-        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements.
+        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements. Its
+        // rows, like the capacitance's, have the stride `rs`, a multiple of 4, zeros after
+        // column `r` (see `lu_solve_in_place`), so that the row updates below are whole
+        // 4-wide multiply–adds.
+        let rs = r.next_multiple_of(4);
         ws.eta.clear();
-        ws.eta.resize(r * r, 0.0);
+        ws.eta.resize(r * rs, 0.0);
         #[cfg(target_arch = "x86_64")]
         let avx2 = crate::numeric::has_avx2_fma();
         for (a, oa) in ws.on.iter().enumerate() {
@@ -836,7 +840,7 @@ impl<'a> CoupledSystem<'a> {
                 let row = (oa.block + i) * nr;
                 &self.r_table[row..row + nr]
             });
-            let out = &mut ws.eta[a * r..a * r + r];
+            let out = &mut ws.eta[a * rs..a * rs + r];
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (checked above).
@@ -853,14 +857,7 @@ impl<'a> CoupledSystem<'a> {
                 .iter()
                 .map(|ob| dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))),
         );
-        // The capacitance's rows are padded with zeros to a multiple of 4 (see
-        // `lu_solve_in_place`).
-        let rs = r.next_multiple_of(4);
-        ws.cap.clear();
-        ws.cap.resize(r * rs, 0.0);
-        for (row, eta) in ws.cap.chunks_exact_mut(rs).zip(ws.eta.chunks_exact(r)) {
-            row[..r].copy_from_slice(eta);
-        }
+        ws.cap.clone_from(&ws.eta);
         ws.zy.clear();
         for (w, ob) in ws.on.iter().enumerate() {
             ws.cap[w * rs + w] += 1.0;
@@ -872,9 +869,12 @@ impl<'a> CoupledSystem<'a> {
                 }
                 let f = ob.kappa * g;
                 zy -= f * ws.py[li];
-                let (cap, eta) = (&mut ws.cap[w * rs..w * rs + r], &ws.eta[li * r..li * r + r]);
-                for (cv, ev) in cap.iter_mut().zip(eta) {
-                    *cv -= f * ev;
+                let cap = &mut ws.cap[w * rs..w * rs + rs];
+                let eta = &ws.eta[li * rs..li * rs + rs];
+                for (cv, ev) in cap.chunks_exact_mut(4).zip(eta.chunks_exact(4)) {
+                    for (c, &e) in cv.iter_mut().zip(ev) {
+                        *c -= f * e;
+                    }
                 }
             }
             ws.zy.push(zy);
