@@ -515,6 +515,16 @@ fn backward_rows<const W: usize>(coef: &[f64], xs: &mut [f64]) {
     p.store(|k, v| xs[W - 2 - k] = v);
 }
 
+/// Runs `solve` on a copy of `x` with `p` zeros on each side (the padded vectors of the
+/// solves) and copies the result back.
+fn via_padded(x: &mut [f64], p: usize, solve: impl FnOnce(&mut [f64])) {
+    let n = x.len();
+    let mut xp = vec![0.0; n + 2 * p];
+    xp[p..p + n].copy_from_slice(x);
+    solve(&mut xp);
+    x.copy_from_slice(&xp[p..p + n]);
+}
+
 impl LdlBand {
     fn new(n: usize, bw: usize, l: &[f64], d: Vec<f64>) -> Self {
         let w = bw + 1;
@@ -581,11 +591,7 @@ impl LdlBand {
     /// loop should keep its vectors padded and call [`LdlBand::solve_padded`].
     pub fn solve_in_place(&self, x: &mut [f64]) {
         assert_eq!(x.len(), self.n);
-        let p = self.padding();
-        let mut xp = vec![0.0; self.n + 2 * p];
-        xp[p..p + self.n].copy_from_slice(x);
-        self.solve_padded(&mut xp);
-        x.copy_from_slice(&xp[p..p + self.n]);
+        via_padded(x, self.padding(), |xp| self.solve_padded(xp));
     }
 
     /// Solves `A·x = b` in place on a padded vector: `xp` has length `n + 2·padding()`, holds
@@ -594,22 +600,13 @@ impl LdlBand {
     /// fixed-length window of stored values, with no branches inside a run of rows.
     #[inline(always)]
     pub fn solve_padded(&self, xp: &mut [f64]) {
-        self.solve_padded_from(xp, 0);
-    }
-
-    /// [`LdlBand::solve_padded`] for a right-hand side that is zero before row
-    /// `first_nonzero`: the forward sweep starts there (the rows before would only compute
-    /// zeros), the result is the same bit for bit.
-    #[inline(always)]
-    pub(crate) fn solve_padded_from(&self, xp: &mut [f64], first_nonzero: usize) {
         let (n, bw) = (self.n, self.padding());
         assert_eq!(xp.len(), n + 2 * bw, "padded vector length");
-        for r in self.fwd.runs.iter().filter(|r| r.end > first_nonzero) {
+        for r in &self.fwd.runs {
             let w = r.width;
-            let start = r.start.max(first_nonzero);
-            let coef = &self.fwd.coef(r, w)[(start - r.start) * w..];
-            let dinv = &self.dinv[start..r.end];
-            let xs = &mut xp[bw + start..bw + r.end + w];
+            let coef = self.fwd.coef(r, w);
+            let dinv = &self.dinv[r.start..r.end];
+            let xs = &mut xp[bw + r.start..bw + r.end + w];
             match w {
                 1 => forward_cols::<1>(coef, dinv, xs),
                 2 => forward_cols::<2>(coef, dinv, xs),
@@ -637,18 +634,6 @@ impl LdlBand {
                 _ => backward_rows_dyn(w, coef, xs),
             }
         }
-    }
-
-    /// Solves `A·x = b` for a right-hand side that is zero before row `first_nonzero`,
-    /// skipping the forward sweep over the leading zero rows (same result as
-    /// [`LdlBand::solve_in_place`], bit for bit). Allocates a padded copy.
-    pub fn solve_sparse_rhs_in_place(&self, x: &mut [f64], first_nonzero: usize) {
-        assert_eq!(x.len(), self.n);
-        let p = self.padding();
-        let mut xp = vec![0.0; self.n + 2 * p];
-        xp[p..p + self.n].copy_from_slice(x);
-        self.solve_padded_from(&mut xp, first_nonzero);
-        x.copy_from_slice(&xp[p..p + self.n]);
     }
 
     /// Smallest and largest pivot of `D`, a cheap conditioning indicator.
@@ -688,19 +673,6 @@ mod tests {
         for (u, v) in b.iter().zip(&x) {
             assert!((u - v).abs() < 1e-13, "{u} vs {v}");
         }
-    }
-
-    #[test]
-    fn sparse_rhs_solve_equals_full_solve() {
-        let a = spd(40, 4);
-        let f = a.factor().unwrap();
-        let mut b1 = vec![0.0; 40];
-        b1[17] = 1.0;
-        b1[19] = -2.0;
-        let mut b2 = b1.clone();
-        f.solve_in_place(&mut b1);
-        f.solve_sparse_rhs_in_place(&mut b2, 17);
-        assert_eq!(b1, b2);
     }
 
     /// A band whose rows reach back `bw` only in the middle third, as on a rail/deck mesh:

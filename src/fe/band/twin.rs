@@ -22,7 +22,7 @@
 
 use std::cell::Cell;
 
-use super::{dot, BandError, Runs, SymBand};
+use super::{dot, via_padded, BandError, Runs, SymBand};
 
 /// `$body` for `$t = 0, 1, …, $w − 1`, written out: with every index a constant the ring stays
 /// in registers and the coefficients' bounds checks fold away. (A loop is not always
@@ -301,11 +301,7 @@ impl TwinLdl {
     /// bit).
     pub fn solve_sparse_rhs_in_place(&self, x: &mut [f64], lo: usize, hi: usize) {
         assert_eq!(x.len(), self.n);
-        let p = self.padding();
-        let mut xp = vec![0.0; self.n + 2 * p];
-        xp[p..p + self.n].copy_from_slice(x);
-        self.solve_padded_range(&mut xp, lo, hi);
-        x.copy_from_slice(&xp[p..p + self.n]);
+        via_padded(x, self.padding(), |xp| self.solve_padded_range(xp, lo, hi));
     }
 
     /// Solves `A·x = b` in place on a padded vector: `xp` has length `n + 2·padding()`, holds
