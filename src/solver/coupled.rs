@@ -880,8 +880,9 @@ impl<'a> CoupledSystem<'a> {
             ws.zy.push(zy);
         }
         lu_solve_in_place(&mut ws.cap, &mut ws.zy, r, rs);
-        // u₊ = y − A⁻¹·(U·s). U·s is zero before the DOFs of the rearmost wheel on the beam,
-        // so the forward sweep starts there (the rows before would only compute zeros).
+        // u₊ = y − A⁻¹·(U·s). U·s is zero outside the DOFs of the wheels on the beam, so the
+        // forward sweeps start at the first row where either of their two lanes (one from each
+        // end, see `TwinLdl`) meets a wheel (the rows before would only compute zeros).
         // `corr` is all zeros here: it starts so and the subtraction below clears it.
         debug_assert!(ws.corr.iter().all(|&c| c == 0.0));
         let (mut first, mut last) = (usize::MAX, 0);
@@ -1297,8 +1298,9 @@ fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) 
         step.rows(pivot_row, tail, b_tail, rs);
     }
     // Back-substitution, each row's terms from the last column to the first: all but the
-    // last term use values final long before, so only that term and the division wait on the
-    // row below (in column order, the whole row's chain of multiply–adds did).
+    // last of them use values final long before, so only that term and the division wait on
+    // the row below (summed from the first column, the row's whole chain of multiply–adds
+    // waited).
     for k in (0..r).rev() {
         let row = &a[k * rs + k + 1..k * rs + r];
         let mut s = b[k];

@@ -1,9 +1,12 @@
 //! LDLᵀ of a band matrix in **twin order**, whose solves run two independent sweeps side by
 //! side.
 //!
-//! A forward or backward sweep of a band solve is one chain of dependent fused multiply–adds
-//! from row to row: on a 444-DOF rail/deck mesh each row costs the latency of one FMA while the
-//! floating-point units idle half the time (see docs/performance.md, session 9). Any `bw`
+//! A forward or backward sweep of a band solve is one chain of rows, each waiting on the one
+//! before it (one fused multiply–add's latency) and issuing its own `W` multiply–adds. Two
+//! independent chains in the two lanes of one register issue one chain's instructions for two
+//! rows and overlap their waits (docs/performance.md, session 9: 4,100 → 2,620 ticks a solve
+//! on the benchmark's 444-DOF rail/deck mesh; two chains interleaved in scalar code did not
+//! pay, session 6). Any `bw`
 //! consecutive DOFs of a band matrix of half-bandwidth `bw` separate the DOFs before them from
 //! the DOFs after them, so with a **separator** `S` of `bw` (or `bw + 1`) DOFs in the middle,
 //! `A` splits into a left chain `0..m` (natural order), a right chain `n−1, n−2, …, n−m`
@@ -74,7 +77,8 @@ pub struct TwinLdl {
 /// The separator's coefficients padded to 8 rows and to 8 tail rows on each side (the cells
 /// `m − 8 … m − 1` and `m + ns … m + ns + 7`, `k` below), zeros where a row or cell is
 /// not coupled. A zero coefficient leaves its target unchanged (`0·y + a = a` for finite
-/// `y`), so the padded sweeps give the unpadded ones' results.
+/// `y`), so the padded sweeps compute the unpadded ones' values (in their own fixed order of
+/// additions, so not their bits).
 #[derive(Debug, Clone)]
 struct Sep8 {
     /// `cin[k][s] = −L[s][j_k]·D_{j_k}`.
