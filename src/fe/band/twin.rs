@@ -57,21 +57,34 @@ pub struct TwinLdl {
     fwd: Runs,
     /// Backward sweep by rows: per chain row `j`, the pairs `−L[j][j−1−k]`.
     bwd: Runs,
+    /// The separator's dense block, in the layout its sweeps use.
+    sep: Separator,
+}
+
+/// The separator block's coefficients: zero-padded to fixed sizes where it has at most 8 rows
+/// and the chains at least 8 (every rail/deck mesh), so that its sweeps unroll into vector
+/// registers; otherwise at their own sizes.
+#[derive(Debug, Clone)]
+enum Separator {
+    Padded(Box<Sep8>),
+    General(SepGeneral),
+}
+
+/// The separator block at its own sizes ([`TwinLdl::separator`]).
+#[derive(Debug, Clone)]
+struct SepGeneral {
     /// Chain rows next to the separator that a separator row reaches: `min(bw, m)`.
     tail: usize,
     /// Per separator row `s`: `−L[s][j]·D_j` over the `tail` chain rows on each side of the
     /// separator, in natural order (applied to the forward sweep's stored `y_j/D_j`).
-    sep_in: Vec<f64>,
+    cin: Vec<f64>,
     /// Per separator row `s`: `−L[s][j]` over the same rows (the backward sweep's update of
     /// the chains' tails).
-    sep_out: Vec<f64>,
+    cout: Vec<f64>,
     /// The separator's own unit lower factor, `−L[s][s′]` for `s′ < s`, row-major `ns × ns`.
-    sep_l: Vec<f64>,
+    l: Vec<f64>,
     /// `1/D` of the separator rows.
-    sep_dinv: Vec<f64>,
-    /// The same separator, zero-padded to fixed sizes, where it has at most 8 rows and the
-    /// chains at least 8 (every rail/deck mesh): its sweeps then unroll into vector registers.
-    sep8: Option<Box<Sep8>>,
+    dinv: Vec<f64>,
 }
 
 /// The separator's coefficients padded to 8 rows and to 8 tail rows on each side (the cells
@@ -204,35 +217,8 @@ impl TwinLdl {
         let dinv = (0..m)
             .flat_map(|j| [1.0 / d[chain(j, 0)], 1.0 / d[chain(j, 1)]])
             .collect();
-        let tail = bw.min(m);
-        let (mut sep_in, mut sep_out) = (Vec::new(), Vec::new());
-        for s in 0..ns {
-            // Natural order: the left chain's tail rows m − tail … m − 1 (chain rows from
-            // m − tail up), then the right chain's n − m … n − m + tail − 1 (chain rows from
-            // m − 1 down).
-            for lane in 0..2 {
-                for i in 0..tail {
-                    let t = if lane == 0 { tail - 1 - i } else { i };
-                    let j = chain(m - 1 - t, lane);
-                    let v = -at(2 * m + s, j);
-                    sep_in.push(v * d[j]);
-                    sep_out.push(v);
-                }
-            }
-        }
-        let sep_l = (0..ns)
-            .flat_map(|s| {
-                (0..ns).map(move |q| {
-                    if q < s {
-                        -at(2 * m + s, 2 * m + q)
-                    } else {
-                        0.0
-                    }
-                })
-            })
-            .collect();
         let sep_dinv: Vec<f64> = (0..ns).map(|s| 1.0 / d[2 * m + s]).collect();
-        let sep8 = (ns <= 8 && m >= 8).then(|| {
+        let sep = if ns <= 8 && m >= 8 {
             let mut e = Sep8 {
                 cin: [[0.0; 8]; 16],
                 col: [[0.0; 8]; 8],
@@ -261,8 +247,43 @@ impl TwinLdl {
                 }
                 e.dinv[s] = sep_dinv[s];
             }
-            Box::new(e)
-        });
+            Separator::Padded(Box::new(e))
+        } else {
+            let tail = bw.min(m);
+            let (mut cin, mut cout) = (Vec::new(), Vec::new());
+            for s in 0..ns {
+                // Natural order: the left chain's tail rows m − tail … m − 1 (chain rows from
+                // m − tail up), then the right chain's n − m … n − m + tail − 1 (chain rows
+                // from m − 1 down).
+                for lane in 0..2 {
+                    for i in 0..tail {
+                        let t = if lane == 0 { tail - 1 - i } else { i };
+                        let j = chain(m - 1 - t, lane);
+                        let v = -at(2 * m + s, j);
+                        cin.push(v * d[j]);
+                        cout.push(v);
+                    }
+                }
+            }
+            let l = (0..ns)
+                .flat_map(|s| {
+                    (0..ns).map(move |q| {
+                        if q < s {
+                            -at(2 * m + s, 2 * m + q)
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+                .collect();
+            Separator::General(SepGeneral {
+                tail,
+                cin,
+                cout,
+                l,
+                dinv: sep_dinv,
+            })
+        };
         Ok(Self {
             n,
             bw,
@@ -271,12 +292,7 @@ impl TwinLdl {
             dinv,
             fwd,
             bwd,
-            tail,
-            sep_in,
-            sep_out,
-            sep_l,
-            sep_dinv,
-            sep8,
+            sep,
         })
     }
 
@@ -326,7 +342,7 @@ impl TwinLdl {
         let cells = Cell::from_mut(&mut *xp).as_slice_of_cells();
         // Lane 0 runs up the natural rows, lane 1 down them: chain row `j` is natural `j` and
         // `n − 1 − j`.
-        let start = lo.min((n - 1).saturating_sub(hi)).min(m);
+        let start = lo.min(n.saturating_sub(1).saturating_sub(hi)).min(m);
         for r in self.fwd.runs.iter().filter(|r| r.end > start) {
             let w = r.width;
             let s = r.start.max(start);
@@ -346,9 +362,9 @@ impl TwinLdl {
                 _ => forward_cols2_dyn(w, coef, dinv, a, b),
             }
         }
-        match &self.sep8 {
-            Some(e) => self.separator8(e, &mut xp[p..p + n]),
-            None => self.separator(&mut xp[p..p + n]),
+        match &self.sep {
+            Separator::Padded(e) => self.separator8(e, &mut xp[p..p + n]),
+            Separator::General(e) => self.separator(e, &mut xp[p..p + n]),
         }
         let cells = Cell::from_mut(&mut *xp).as_slice_of_cells();
         for r in self.bwd.runs.iter().rev() {
@@ -376,27 +392,27 @@ impl TwinLdl {
     /// unpadded vector; the tails and the separator are contiguous in it, and the sums are
     /// [`dot`]s in their fixed order.
     #[inline(always)]
-    fn separator(&self, x: &mut [f64]) {
-        let (m, ns, tail) = (self.m, self.ns, self.tail);
+    fn separator(&self, e: &SepGeneral, x: &mut [f64]) {
+        let (m, ns, tail) = (self.m, self.ns, e.tail);
         let (left, rest) = x.split_at_mut(m);
         let (sep, right) = rest.split_at_mut(ns);
         let (lt, rt) = (&mut left[m - tail..], &mut right[..tail]);
         for s in 0..ns {
-            let c = &self.sep_in[s * 2 * tail..(s + 1) * 2 * tail];
+            let c = &e.cin[s * 2 * tail..(s + 1) * 2 * tail];
             let chains = dot(&c[..tail], lt) + dot(&c[tail..], rt);
-            let own = dot(&self.sep_l[s * ns..s * ns + s], &sep[..s]);
+            let own = dot(&e.l[s * ns..s * ns + s], &sep[..s]);
             // Rows before `s` hold y (their division by D waits until all rows are done).
             sep[s] = (sep[s] + chains) + own;
         }
-        for (v, &di) in sep.iter_mut().zip(&self.sep_dinv) {
+        for (v, &di) in sep.iter_mut().zip(&e.dinv) {
             *v *= di;
         }
         for s in (0..ns).rev() {
             let xs = sep[s];
-            for (v, &c) in sep[..s].iter_mut().zip(&self.sep_l[s * ns..]) {
+            for (v, &c) in sep[..s].iter_mut().zip(&e.l[s * ns..]) {
                 *v = c.mul_add(xs, *v);
             }
-            let c = &self.sep_out[s * 2 * tail..(s + 1) * 2 * tail];
+            let c = &e.cout[s * 2 * tail..(s + 1) * 2 * tail];
             for (v, &c) in lt.iter_mut().zip(&c[..tail]) {
                 *v = c.mul_add(xs, *v);
             }
@@ -405,9 +421,7 @@ impl TwinLdl {
             }
         }
     }
-}
 
-impl TwinLdl {
     /// [`TwinLdl::separator`] on the padded coefficients of [`Sep8`]: every loop has a fixed
     /// length, the rows' values live in two vector registers, and the forward sweep goes by
     /// columns (one multiply–add per row from one row to the next instead of a dot product).
