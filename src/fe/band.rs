@@ -12,7 +12,9 @@
 
 use thiserror::Error;
 
+mod block;
 mod twin;
+pub use block::BlockLdl;
 pub use twin::TwinLdl;
 
 /// Failure of a banded factorisation.
@@ -26,6 +28,14 @@ pub enum BandError {
         index: usize,
         /// The offending pivot value.
         pivot: f64,
+    },
+    /// The matrix has no grouping into blocks of at most 8 rows, each coupled to its
+    /// neighbours through at most 4 rows on either side, that [`BlockLdl`] needs (the
+    /// stations of a beam mesh have it); `row` is where the grouping failed.
+    #[error("matrix has no block structure for the block solver (at row {row})")]
+    NoBlockPartition {
+        /// Row where no usable block boundary was found.
+        row: usize,
     },
 }
 

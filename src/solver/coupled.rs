@@ -42,7 +42,7 @@ use super::profile::RailProfile;
 use super::vehicle::{Consist, UnitKind, COACH_DOFS};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
-use crate::fe::band::{dot, FusedPair, TwinLdl};
+use crate::fe::band::{dot, BlockLdl, FusedPair};
 use crate::fe::beam::{dot4, Shape};
 use crate::fe::{factor_error, Structure};
 
@@ -53,7 +53,7 @@ pub struct CoupledSystem<'a> {
     consist: &'a Consist,
     newmark: Newmark,
     c: NewmarkCoefficients,
-    a_s: TwinLdl,
+    a_s: BlockLdl,
     /// `M` and `C` fused for the right-hand side.
     mc: FusedPair,
     /// Receptance table `A⁻¹` among running-beam DOFs, row-major `nr × nr`. The DOFs are
@@ -275,7 +275,7 @@ impl<'a> CoupledSystem<'a> {
             .plus_scaled(c.a0, &structure.mass)
             .plus_scaled(c.a1, &structure.damping);
         let a_s = a
-            .factor_twin()
+            .factor_block()
             .map_err(factor_error("effective structural matrix"))?;
         let mc = FusedPair::new(&structure.mass, &structure.damping);
         // The right-hand side is formed in the padded vector the solve works on.
@@ -1160,7 +1160,7 @@ struct StepInputs<'a> {
 
 /// Scratch memory of the step solve, reused every step.
 struct Workspace {
-    /// Zeros on each side of the padded structural vectors ([`TwinLdl::solve_padded`]).
+    /// Zeros on each side of the padded structural vectors ([`BlockLdl::solve_padded`]).
     pad: usize,
     /// `u₊` (and on the way `b`, then `y = A⁻¹·b`), padded.
     u_new: Vec<f64>,
