@@ -512,14 +512,21 @@ impl BlockLdl {
     /// padding stays zero (for finite `x`). No allocation.
     #[inline(always)]
     pub fn solve_padded(&self, xp: &mut [f64]) {
-        self.solve_padded_range(xp, 0, self.n.saturating_sub(1));
+        self.solve::<false>(xp, 0, self.n.saturating_sub(1));
     }
 
-    /// [`BlockLdl::solve_padded`] for a right-hand side that is zero outside rows `lo..=hi`:
-    /// the forward sweeps start at the first lock-step position where either chain's block
-    /// meets those rows (before it both compute exact zeros, which the vector already holds).
+    /// [`BlockLdl::solve_padded`] for a sparse right-hand side, zero outside rows `lo..=hi`
+    /// and perhaps in blocks between: the forward sweeps start at the first lock-step position
+    /// where either chain's block meets those rows (before it both compute exact zeros, which
+    /// the vector already holds), and a block whose window is zero skips its product with the
+    /// inverse pivot (exact zeros too). The same bits as the full solve.
     #[inline(always)]
     pub fn solve_padded_range(&self, xp: &mut [f64], lo: usize, hi: usize) {
+        self.solve::<true>(xp, lo, hi);
+    }
+
+    #[inline(always)]
+    fn solve<const SPARSE: bool>(&self, xp: &mut [f64], lo: usize, hi: usize) {
         assert_eq!(xp.len(), self.n + 2 * self.pad, "padded vector length");
         let meets = |pl: &Place| pl.lo <= hi && lo < pl.hi;
         let start = self
@@ -528,8 +535,8 @@ impl BlockLdl {
             .position(|[l, r]| meets(l) || meets(r))
             .unwrap_or(self.places.len());
         for ([pl, pr], [cl, cr]) in self.places[start..].iter().zip(&self.coef[start..]) {
-            forward(cl, pl, xp);
-            forward(cr, pr, xp);
+            forward::<SPARSE>(cl, pl, xp);
+            forward::<SPARSE>(cr, pr, xp);
         }
         separator(&self.sep, xp, self.sep_win, self.sep_left, self.sep_right);
         for ([pl, pr], [cl, cr]) in self.places.iter().zip(&self.coef).rev() {
@@ -599,8 +606,10 @@ fn iface2(m: &[Col; I], v: &[f64; 2], h: usize) -> [f64; 4] {
 
 /// One block of the forward sweep: `t = D⁻¹·b + F·t_prev` on the window at `win`, with the
 /// previous block's interface at `prev` (added last: it is what the chain waits on).
+/// With `SPARSE`, a window of zeros skips the product with `D⁻¹`, whose value is then exactly
+/// `+0` (every multiply–add starts from `+0`), so the result has the same bits.
 #[inline(always)]
-fn forward(c: &ChainCoef, pl: &Place, xp: &mut [f64]) {
+fn forward<const SPARSE: bool>(c: &ChainCoef, pl: &Place, xp: &mut [f64]) {
     let b = load::<B>(xp, pl.win);
     let (g0, g1) = if pl.f_narrow {
         let v = load::<2>(xp, pl.prev);
@@ -609,9 +618,12 @@ fn forward(c: &ChainCoef, pl: &Place, xp: &mut [f64]) {
         let v = load::<I>(xp, pl.prev);
         (iface(&c.f, &v, 0), iface(&c.f, &v, 1))
     };
-    let lo = add4(pivot(&c.dinv, &b, 0), g0);
-    let hi = add4(pivot(&c.dinv, &b, 1), g1);
-    store(xp, pl.win, lo, hi);
+    let (p0, p1) = if SPARSE && b.iter().fold(true, |z, &v| z & (v == 0.0)) {
+        ([0.0; 4], [0.0; 4])
+    } else {
+        (pivot(&c.dinv, &b, 0), pivot(&c.dinv, &b, 1))
+    };
+    store(xp, pl.win, add4(p0, g0), add4(p1, g1));
 }
 
 /// One block of the backward sweep: `x = t + E·x_next`.
@@ -794,21 +806,29 @@ mod tests {
                 (1, n / 4),
             ] {
                 let (lo, hi) = (lo.min(n - 1), hi.min(n - 1).max(lo.min(n - 1)));
-                let b: Vec<f64> = (0..n)
-                    .map(|i| {
-                        if (lo..=hi).contains(&i) {
-                            1.0 + i as f64
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-                let mut full = padded(&b, p);
-                f.solve_padded(&mut full);
-                let mut part = padded(&b, p);
-                f.solve_padded_range(&mut part, lo, hi);
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&full), bits(&part), "n {n} range {lo}..={hi}");
+                // The whole range, and its ends only (zero blocks between nonzero ones).
+                for gap in [false, true] {
+                    let b: Vec<f64> = (0..n)
+                        .map(|i| {
+                            let ends = i < lo + 3 || i + 3 > hi;
+                            if (lo..=hi).contains(&i) && (!gap || ends) {
+                                1.0 + i as f64
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect();
+                    let mut full = padded(&b, p);
+                    f.solve_padded(&mut full);
+                    let mut part = padded(&b, p);
+                    f.solve_padded_range(&mut part, lo, hi);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&full),
+                        bits(&part),
+                        "n {n} range {lo}..={hi} gap {gap}"
+                    );
+                }
             }
         }
     }
