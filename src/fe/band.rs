@@ -13,9 +13,7 @@
 use thiserror::Error;
 
 mod block;
-mod twin;
 pub use block::BlockLdl;
-pub use twin::TwinLdl;
 
 /// Failure of a banded factorisation.
 #[derive(Debug, Clone, PartialEq, Error)]

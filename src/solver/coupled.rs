@@ -881,8 +881,9 @@ impl<'a> CoupledSystem<'a> {
         }
         lu_solve_in_place(&mut ws.cap, &mut ws.zy, r, rs);
         // u₊ = y − A⁻¹·(U·s). U·s is zero outside the DOFs of the wheels on the beam, so the
-        // forward sweeps start at the first row where either of their two lanes (one from each
-        // end, see `TwinLdl`) meets a wheel (the rows before would only compute zeros).
+        // forward sweeps start at the first block where either of their two chains (one from
+        // each end, see `BlockLdl`) meets a wheel, and a block without one skips its product
+        // with the inverse pivot (both would only compute zeros).
         // `corr` is all zeros here: it starts so and the subtraction below clears it.
         debug_assert!(ws.corr.iter().all(|&c| c == 0.0));
         let (mut first, mut last) = (usize::MAX, 0);

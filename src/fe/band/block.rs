@@ -1,9 +1,9 @@
 //! Block LDLᵀ of a band matrix with **dense inverse pivots**, in twin order: solves whose
 //! sweeps wait on four values per block of up to eight rows instead of on every row.
 //!
-//! A band solve is a chain: in [`super::LdlBand`] and [`super::TwinLdl`] every row waits on
-//! the one before it (one multiply–add's latency, five cycles on this machine's cores), so a
-//! sweep costs at least five cycles a row whatever the width. A beam mesh has more structure
+//! A band solve is a chain: in [`super::LdlBand`] every row waits on the one before it (one
+//! multiply–add's latency, five cycles on this machine's cores), so a sweep costs at least
+//! five cycles a row whatever the width. A beam mesh has more structure
 //! than its band: its DOFs come in **stations** (a rail node, or a rail node and the deck node
 //! under it) and an element couples only neighbouring stations. Grouped into blocks of whole
 //! stations (at most 8 DOFs), the matrix is block tridiagonal, `A = (D + L)·D⁻¹·(D + Lᵀ)`
@@ -18,8 +18,8 @@
 //! waits on 4 values of its neighbour, about 20 cycles for up to 8 rows. More multiply–adds
 //! (about 16 per row for a whole solve against 15 for the band) but no row-by-row chain;
 //! with two chains in lock step, one from each end towards a separator block in the middle
-//! (the twin order of [`super::TwinLdl`]), the solve is bound by loads instead of latency
-//! (docs/performance.md, session 10).
+//! (the twin order of session 9's `TwinLdl`, which ran the band's rows so and which this
+//! replaced), the solve is bound by loads instead of latency (docs/performance.md, session 10).
 //!
 //! **Layout.** Every block is handled through a window of 8 consecutive slots of the padded
 //! vector that contains it (the left chain's blocks start their windows at their first row,
@@ -755,7 +755,7 @@ mod tests {
     }
 
     /// The block solve recovers `x` from `A·x` to within 1e-13 (condition numbers below 10
-    /// here; `TwinLdl`'s test holds the same), agrees with `LdlBand` to 1e-13 and leaves the
+    /// here; `LdlBand`'s own test holds 1e-14 on its matrices), agrees with `LdlBand` to 1e-13 and leaves the
     /// padding zero: station meshes from all-separator to many blocks, rail-only and
     /// rail/deck stations, supports, irregular station sizes.
     #[test]
