@@ -56,11 +56,13 @@ pub struct CoupledSystem<'a> {
     a_s: BlockLdl,
     /// `M` and `C` fused for the right-hand side.
     mc: FusedPair,
-    /// Receptance table `A⁻¹` among running-beam DOFs, row-major `nr × nr`. The DOFs are
-    /// numbered two per node (`w`, `θ`), constrained ones included as zero rows and columns,
-    /// so that element `e` owns the contiguous rows and columns `2e … 2e+3`.
-    r_table: Vec<f64>,
-    nr: usize,
+    /// Receptance table `A⁻¹` among running-beam DOFs by pairs of nodes: entry `i·nn + j`
+    /// holds the four receptances between node `i`'s DOFs (`w`, `θ`) and node `j`'s
+    /// (constrained DOFs as zeros), so that the 4 × 4 block of two elements is four quads in
+    /// at most four cache lines (a row-major table of DOFs took four rows of it, 4–6 lines).
+    r_quads: Vec<Quad>,
+    /// Nodes of the running beam.
+    nn: usize,
     /// Per running-beam element: where its four DOFs sit in the padded structural vectors, a
     /// constrained DOF pointing at the first padding slot (which stays zero).
     elem_slots: Vec<[usize; 4]>,
@@ -239,8 +241,8 @@ pub struct StaticState {
 #[derive(Debug, Clone, Copy)]
 struct OnBeam {
     wheel: usize,
-    /// First row of its element's block in the receptance table (`2e`).
-    block: usize,
+    /// Its element's first node (`e`), the receptance table's row of quads.
+    node: usize,
     /// Its element's DOFs in the padded structural vectors (see `elem_slots`).
     slots: [usize; 4],
     /// Shape functions at the contact point, masked at constrained DOFs.
@@ -250,7 +252,18 @@ struct OnBeam {
     h: [f64; 4],
     kappa: f64,
     beta: f64,
+    /// `h` and `n` spread over a quad's lanes `(w w, w θ, θ w, θ θ)` for the capacitance rows
+    /// ([`eta_row`]): per node `x` of the element, `h` by the quad's row DOF
+    /// (`[h₂ₓ, h₂ₓ, h₂ₓ₊₁, h₂ₓ₊₁]`) and `n` by its column DOF (`[n₂ₓ, n₂ₓ₊₁, n₂ₓ, n₂ₓ₊₁]`).
+    h_rows: [[f64; 4]; 2],
+    n_cols: [[f64; 4]; 2],
 }
+
+/// Four receptances between two nodes' DOFs, `[R(w, w), R(w, θ), R(θ, w), R(θ, θ)]`, aligned
+/// so that a quad never straddles two cache lines.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+struct Quad([f64; 4]);
 
 impl<'a> CoupledSystem<'a> {
     /// Precomputes the factorised structural matrix, the receptance table and the vehicle
@@ -296,6 +309,14 @@ impl<'a> CoupledSystem<'a> {
                 r_table[li * nr + lj] = x[gi];
             }
         }
+        let nn = nr / 2;
+        let r_quads: Vec<Quad> = (0..nn * nn)
+            .map(|ij| {
+                let (i, j) = (ij / nn, ij % nn);
+                let at = |p: usize, q: usize| r_table[(2 * i + p) * nr + 2 * j + q];
+                Quad([at(0, 0), at(0, 1), at(1, 0), at(1, 1)])
+            })
+            .collect();
         let elem_dofs = (0..beam.n_elements()).map(|e| beam.element_dofs(e));
         let elem_slots = elem_dofs
             .clone()
@@ -353,8 +374,8 @@ impl<'a> CoupledSystem<'a> {
             c,
             a_s,
             mc,
-            r_table,
-            nr,
+            r_quads,
+            nn: nr / 2,
             elem_slots,
             elem_mask,
             unit_inv: unit_inv.iter().map(row_major).collect(),
@@ -762,12 +783,14 @@ impl<'a> CoupledSystem<'a> {
             ws.on_index[wi] = ws.on.len();
             ws.on.push(OnBeam {
                 wheel: wi,
-                block: 2 * e,
+                node: e,
                 slots,
                 n: nn,
                 h,
                 kappa,
                 beta,
+                h_rows: [0, 1].map(|x| [h[2 * x], h[2 * x], h[2 * x + 1], h[2 * x + 1]]),
+                n_cols: [0, 1].map(|y| [nn[2 * y], nn[2 * y + 1], nn[2 * y], nn[2 * y + 1]]),
             });
         }
         // q0 = A_v⁻¹·f_v, unit by unit.
@@ -825,7 +848,7 @@ impl<'a> CoupledSystem<'a> {
     #[inline(always)]
     fn woodbury(&self, ws: &mut Workspace) {
         let r = ws.on.len();
-        let nr = self.nr;
+        let nn = self.nn;
         // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements. Its
         // rows, like the capacitance's, have the stride `rs`, a multiple of 4, zeros after
         // column `r` (see `lu_solve_in_place`), so that the row updates below are whole
@@ -836,18 +859,18 @@ impl<'a> CoupledSystem<'a> {
         #[cfg(target_arch = "x86_64")]
         let avx2 = crate::numeric::has_avx2_fma();
         for (a, oa) in ws.on.iter().enumerate() {
-            let rows: [&[f64]; 4] = std::array::from_fn(|i| {
-                let row = (oa.block + i) * nr;
-                &self.r_table[row..row + nr]
+            let rows = [0, 1].map(|x| {
+                let row = (oa.node + x) * nn;
+                &self.r_quads[row..row + nn]
             });
             let out = &mut ws.eta[a * rs..a * rs + r];
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (checked above).
-                unsafe { eta_row_avx2(rows, &oa.h, &ws.on, out) };
+                unsafe { eta_row_avx2(rows, &oa.h_rows, &ws.on, out) };
                 continue;
             }
-            eta_row(rows, &oa.h, &ws.on, out);
+            eta_row(rows, &oa.h_rows, &ws.on, out);
         }
         // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
         // of the same unit that are on the beam.
@@ -910,61 +933,65 @@ impl<'a> CoupledSystem<'a> {
 }
 
 /// One row of the capacitance's table part: `out[k] = h·R[e_a, e_k]·N_k` for every wheel `k`
-/// on the beam, from wheel `a`'s four table rows `rows` and its row `h` (see
-/// [`CoupledSystem::woodbury`]). As `t·N_k` with `t = Σ_i h[i]·R[e_a + i, e_k …]`: four 4-wide
-/// multiply–adds over contiguous table rows and one 4-term dot.
+/// on the beam, from the two quad rows `rows` of wheel `a`'s element nodes and its spread row
+/// `hr` (see [`OnBeam::h_rows`]). Per wheel `k` and lane, over the element block's four quads
+/// `Q_xy` (node `x` of `a`'s element, node `y` of `k`'s):
+/// `u_y = Q_1y·hr_1 + Q_0y·hr_0`, `t = u_1·nc_1 + u_0·nc_0` (`nc = n_cols` of `k`), and
+/// `out[k] = (t_0 + t_1) + (t_2 + t_3)`.
 #[inline(always)]
-fn eta_row(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut [f64]) {
+fn eta_row(rows: [&[Quad]; 2], hr: &[[f64; 4]; 2], on: &[OnBeam], out: &mut [f64]) {
     for (eta, ok) in out.iter_mut().zip(on) {
+        let q = |x: usize, y: usize| &rows[x][ok.node + y].0;
         let mut t = [0.0_f64; 4];
-        for (row, &h) in rows.iter().zip(h) {
-            let blk: &[f64; 4] = row[ok.block..ok.block + 4].try_into().unwrap();
-            for l in 0..4 {
-                t[l] = h.mul_add(blk[l], t[l]);
-            }
+        for l in 0..4 {
+            let u0 = q(1, 0)[l].mul_add(hr[1][l], q(0, 0)[l] * hr[0][l]);
+            let u1 = q(1, 1)[l].mul_add(hr[1][l], q(0, 1)[l] * hr[0][l]);
+            t[l] = u1.mul_add(ok.n_cols[1][l], u0 * ok.n_cols[0][l]);
         }
-        *eta = (t[0] * ok.n[0] + t[1] * ok.n[1]) + (t[2] * ok.n[2] + t[3] * ok.n[3]);
+        *eta = (t[0] + t[1]) + (t[2] + t[3]);
     }
 }
 
 /// [`eta_row`] in AVX2 registers, four wheels `k` at a time: the same multiply–adds, products
-/// and sums in the same order, so the same bits. (LLVM compiled the portable loop into
-/// two-wide and scalar pieces.)
+/// and sums in the same order, so the same bits.
 ///
 /// # Safety
 /// The CPU must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-unsafe fn eta_row_avx2(rows: [&[f64]; 4], h: &[f64; 4], on: &[OnBeam], out: &mut [f64]) {
+unsafe fn eta_row_avx2(rows: [&[Quad]; 2], hr: &[[f64; 4]; 2], on: &[OnBeam], out: &mut [f64]) {
     use std::arch::x86_64::{
         _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd,
-        _mm256_hadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
-        _mm256_setzero_pd, _mm256_storeu_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd,
-        _mm_unpackhi_pd,
+        _mm256_hadd_pd, _mm256_load_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd,
+        _mm256_storeu_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd, _mm_unpackhi_pd,
     };
     assert!(out.len() == on.len());
-    let hb = h.map(|v| _mm256_set1_pd(v));
-    let nr = rows[0].len();
-    assert!(rows.iter().all(|r| r.len() == nr));
-    // `t·N_k` as a vector of the four products, `(t0·n0, t1·n1, t2·n2, t3·n3)`. A macro, not
-    // a closure: a closure is a function of its own, which LLVM left out of line in some
-    // builds (a call per pair of wheels, 4 % of the benchmark's instructions).
+    let nn = rows[0].len();
+    assert!(rows[1].len() == nn);
+    // SAFETY: `hr` rows have four elements.
+    let (h0, h1) = unsafe {
+        (
+            _mm256_loadu_pd(hr[0].as_ptr()),
+            _mm256_loadu_pd(hr[1].as_ptr()),
+        )
+    };
+    // The lane products `t` of one wheel. A macro, not a closure: a closure is a function of
+    // its own, which LLVM left out of line in some builds.
     macro_rules! products {
         ($ok:expr) => {{
             let ok: &OnBeam = $ok;
-            assert!(ok.block + 4 <= nr, "table block outside its rows");
-            let mut t = _mm256_setzero_pd();
-            for (row, hb) in rows.iter().zip(&hb) {
-                // SAFETY: the four values from `ok.block` lie in the row (asserted above).
-                t = _mm256_fmadd_pd(
-                    *hb,
-                    unsafe { _mm256_loadu_pd(row.as_ptr().add(ok.block)) },
-                    t,
-                );
+            assert!(ok.node + 1 < nn, "table quad outside its row");
+            // SAFETY: the quads `node`, `node + 1` lie in both rows (asserted above) and are
+            // 32-byte aligned (`Quad`); `n_cols` rows have four elements.
+            unsafe {
+                let q = |x: usize, y: usize| _mm256_load_pd(rows[x][ok.node + y].0.as_ptr());
+                let u0 = _mm256_fmadd_pd(q(1, 0), h1, _mm256_mul_pd(q(0, 0), h0));
+                let u1 = _mm256_fmadd_pd(q(1, 1), h1, _mm256_mul_pd(q(0, 1), h0));
+                let n0 = _mm256_loadu_pd(ok.n_cols[0].as_ptr());
+                let n1 = _mm256_loadu_pd(ok.n_cols[1].as_ptr());
+                _mm256_fmadd_pd(u1, n1, _mm256_mul_pd(u0, n0))
             }
-            // SAFETY: `n` has four elements.
-            _mm256_mul_pd(t, unsafe { _mm256_loadu_pd(ok.n.as_ptr()) })
         }};
     }
     let quads = on.len() / 4;
@@ -1466,30 +1493,54 @@ mod tests {
         if !crate::numeric::has_avx2_fma() {
             return;
         }
-        let nr = 40;
-        let table: Vec<f64> = (0..nr * nr)
-            .map(|i| ((i * 7919) % 1013) as f64 * 1.37e-9 - 6.1e-7)
+        let nn = 20;
+        let table: Vec<Quad> = (0..nn * nn)
+            .map(|i| {
+                Quad(std::array::from_fn(|l| {
+                    ((((4 * i + l) * 7919) % 1013) as f64) * 1.37e-9 - 6.1e-7
+                }))
+            })
             .collect();
-        let wheel = |k: usize| OnBeam {
-            wheel: k,
-            block: (5 * k + 3) % (nr - 4),
-            slots: [0; 4],
-            n: std::array::from_fn(|j| 0.1 + 0.37 * ((k + j) % 5) as f64),
-            h: std::array::from_fn(|j| 1.1e8 * (1.0 + 0.3 * ((2 * k + j) % 3) as f64) - 3.0e7),
-            kappa: 0.0,
-            beta: 0.0,
+        let wheel = |k: usize| {
+            let n: [f64; 4] = std::array::from_fn(|j| 0.1 + 0.37 * ((k + j) % 5) as f64);
+            let h: [f64; 4] =
+                std::array::from_fn(|j| 1.1e8 * (1.0 + 0.3 * ((2 * k + j) % 3) as f64) - 3.0e7);
+            OnBeam {
+                wheel: k,
+                node: (5 * k + 3) % (nn - 1),
+                slots: [0; 4],
+                n,
+                h,
+                kappa: 0.0,
+                beta: 0.0,
+                h_rows: [0, 1].map(|x| [h[2 * x], h[2 * x], h[2 * x + 1], h[2 * x + 1]]),
+                n_cols: [0, 1].map(|y| [n[2 * y], n[2 * y + 1], n[2 * y], n[2 * y + 1]]),
+            }
         };
         for count in [7, 12] {
             let on: Vec<OnBeam> = (0..count).map(wheel).collect();
             for a in &on {
-                let rows: [&[f64]; 4] =
-                    std::array::from_fn(|i| &table[(a.block + i) * nr..(a.block + i + 1) * nr]);
+                let rows = [0, 1].map(|x| &table[(a.node + x) * nn..(a.node + x + 1) * nn]);
                 let (mut fast, mut portable) = (vec![0.0; count], vec![0.0; count]);
                 // SAFETY: AVX2 support was checked above.
-                unsafe { eta_row_avx2(rows, &a.h, &on, &mut fast) };
-                eta_row(rows, &a.h, &on, &mut portable);
+                unsafe { eta_row_avx2(rows, &a.h_rows, &on, &mut fast) };
+                eta_row(rows, &a.h_rows, &on, &mut portable);
                 let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&fast), bits(&portable), "{count} wheels");
+                // And the value is h·R·N over the 4 × 4 block.
+                for (k, ok) in on.iter().enumerate() {
+                    let r = |i: usize, l: usize| {
+                        table[(a.node + i / 2) * nn + ok.node + l / 2].0[2 * (i % 2) + l % 2]
+                    };
+                    let want: f64 = (0..4)
+                        .flat_map(|i| (0..4).map(move |l| (i, l)))
+                        .map(|(i, l)| a.h[i] * r(i, l) * ok.n[l])
+                        .sum();
+                    assert!(
+                        (fast[k] - want).abs() <= 1e-12 * want.abs().max(1e-3),
+                        "{k}"
+                    );
+                }
             }
         }
     }
