@@ -568,32 +568,34 @@ impl<'a> CoupledSystem<'a> {
                 let coach = matches!(unit.kind, UnitKind::Coach { .. });
                 let k = if coach { cap } else { 0 };
                 let (kb, kd) = if all { (k, cap) } else { (0, 0) };
+                // At their full lengths, written in place (an indexed store a value instead of
+                // a push's length update).
                 UnitHistory {
-                    carbody_centre_m_per_s2: Vec::with_capacity(cap),
-                    carbody_rear_m_per_s2: Vec::with_capacity(k),
-                    carbody_front_m_per_s2: Vec::with_capacity(k),
-                    bogie_rear_m_per_s2: Vec::with_capacity(kb),
-                    bogie_front_m_per_s2: Vec::with_capacity(kb),
-                    carbody_displacement_m: Vec::with_capacity(kd),
+                    carbody_centre_m_per_s2: vec![0.0; cap],
+                    carbody_rear_m_per_s2: vec![0.0; k],
+                    carbody_front_m_per_s2: vec![0.0; k],
+                    bogie_rear_m_per_s2: vec![0.0; kb],
+                    bogie_front_m_per_s2: vec![0.0; kb],
+                    carbody_displacement_m: vec![0.0; kd],
                 }
             })
             .collect();
         let mut min_p = static_loads.clone();
         let mut max_p = static_loads.clone();
         let mut loss: Option<ContactLoss> = None;
-        let record = |units: &mut Vec<UnitHistory>, q: &[f64], qdd: &[f64]| {
+        let record = |units: &mut Vec<UnitHistory>, t: usize, q: &[f64], qdd: &[f64]| {
             for (h, unit) in units.iter_mut().zip(&consist.units) {
                 let o = unit.dof_offset;
-                h.carbody_centre_m_per_s2.push(qdd[o]);
+                h.carbody_centre_m_per_s2[t] = qdd[o];
                 if all {
-                    h.carbody_displacement_m.push(q[o]);
+                    h.carbody_displacement_m[t] = q[o];
                 }
                 if let UnitKind::Coach { rear_m, front_m } = unit.kind {
-                    h.carbody_rear_m_per_s2.push(qdd[o] - rear_m * qdd[o + 1]);
-                    h.carbody_front_m_per_s2.push(qdd[o] + front_m * qdd[o + 1]);
+                    h.carbody_rear_m_per_s2[t] = qdd[o] - rear_m * qdd[o + 1];
+                    h.carbody_front_m_per_s2[t] = qdd[o] + front_m * qdd[o + 1];
                     if all {
-                        h.bogie_rear_m_per_s2.push(qdd[o + 2]);
-                        h.bogie_front_m_per_s2.push(qdd[o + 4]);
+                        h.bogie_rear_m_per_s2[t] = qdd[o + 2];
+                        h.bogie_front_m_per_s2[t] = qdd[o + 4];
                     }
                 }
             }
@@ -603,7 +605,7 @@ impl<'a> CoupledSystem<'a> {
         if let Some(r) = rail_disp.as_mut() {
             r.push(0.0);
         }
-        record(&mut units, &q, &qdd);
+        record(&mut units, 0, &q, &qdd);
 
         // Predictors of the first step (the structure starts at rest, so its stay zero).
         predict(&c, &q, &qd, &qdd, &mut qa, &mut qv);
@@ -681,7 +683,7 @@ impl<'a> CoupledSystem<'a> {
             if let (Some(r), Some(pr)) = (rail_disp.as_mut(), rail_probe.as_ref()) {
                 r.push(pr.value(u));
             }
-            record(&mut units, &q, &qdd);
+            record(&mut units, step, &q, &qdd);
         }
         Ok(CoupledResponse {
             dt_s: dt,
