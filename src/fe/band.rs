@@ -174,13 +174,6 @@ impl SymBand {
     /// # Errors
     /// [`BandError::NonPositivePivot`] if the matrix is not positive definite.
     pub fn factor(&self) -> Result<LdlBand, BandError> {
-        let (l, d) = self.factor_raw()?;
-        Ok(LdlBand::new(self.n, self.bw, &l, d))
-    }
-
-    /// The elimination of [`SymBand::factor`]: `L` in this matrix's band layout (unit
-    /// diagonal) and `D`.
-    fn factor_raw(&self) -> Result<(Vec<f64>, Vec<f64>), BandError> {
         let n = self.n;
         let bw = self.bw;
         let mut l = self.data.clone();
@@ -209,7 +202,7 @@ impl SymBand {
             d[i] = s;
             l[i * w + bw] = 1.0;
         }
-        Ok((l, d))
+        Ok(LdlBand::new(n, bw, &l, d))
     }
 }
 

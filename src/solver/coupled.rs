@@ -296,7 +296,10 @@ impl<'a> CoupledSystem<'a> {
         let beam = structure.running_beam();
         let pad = a_s.padding();
         let nr = 2 * beam.dofs.len();
-        let mut r_table = vec![0.0; nr * nr];
+        // A⁻¹ by unit loads, written straight into the quads of node pairs: DOF `li` is
+        // node `li / 2`, lane row `li % 2`.
+        let nn = nr / 2;
+        let mut r_quads = vec![Quad::default(); nn * nn];
         let mut x = vec![0.0; structure.n_dof];
         let free: Vec<(usize, usize)> = (0..nr)
             .filter_map(|li| beam.dofs[li / 2][li % 2].map(|g| (li, g)))
@@ -306,17 +309,9 @@ impl<'a> CoupledSystem<'a> {
             x[g] = 1.0;
             a_s.solve_sparse_rhs_in_place(&mut x, g, g);
             for &(li, gi) in &free {
-                r_table[li * nr + lj] = x[gi];
+                r_quads[li / 2 * nn + lj / 2].0[2 * (li % 2) + lj % 2] = x[gi];
             }
         }
-        let nn = nr / 2;
-        let r_quads: Vec<Quad> = (0..nn * nn)
-            .map(|ij| {
-                let (i, j) = (ij / nn, ij % nn);
-                let at = |p: usize, q: usize| r_table[(2 * i + p) * nr + 2 * j + q];
-                Quad([at(0, 0), at(0, 1), at(1, 0), at(1, 1)])
-            })
-            .collect();
         let elem_dofs = (0..beam.n_elements()).map(|e| beam.element_dofs(e));
         let elem_slots = elem_dofs
             .clone()
@@ -375,7 +370,7 @@ impl<'a> CoupledSystem<'a> {
             a_s,
             mc,
             r_quads,
-            nn: nr / 2,
+            nn,
             elem_slots,
             elem_mask,
             unit_inv: unit_inv.iter().map(row_major).collect(),

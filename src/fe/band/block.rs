@@ -283,6 +283,22 @@ fn embed_interface(m: &Dense, lo: usize, w0: isize) -> ([Col; I], usize, bool) {
     }
 }
 
+/// The inverse pivot of the block `rows`: `(A_rr − Σ_p A_rp·D_p⁻¹·A_pr)⁻¹` over the blocks `p`
+/// eliminated into it (`eliminated`: their rows and inverse pivots).
+fn inverse_pivot(
+    a: &SymBand,
+    rows: std::ops::Range<usize>,
+    eliminated: &[Option<(std::ops::Range<usize>, Dense)>],
+) -> Result<Dense, BandError> {
+    let span = |r: &std::ops::Range<usize>| r.start as isize..r.end as isize;
+    let mut d = Dense::of(a, rows.clone(), span(&rows));
+    for (pr, pinv) in eliminated.iter().flatten() {
+        let c = Dense::of(a, rows.clone(), span(pr));
+        d.sub_assign(&c.mul(pinv).mul(&c.transpose()));
+    }
+    d.spd_inverse(rows.start)
+}
+
 impl BlockLdl {
     #[allow(clippy::needless_range_loop)] // the matrix scans
     fn new(a: &SymBand) -> Result<Self, BandError> {
@@ -389,19 +405,14 @@ impl BlockLdl {
         // Eliminate each chain from its end towards the separator.
         let mut coef: Vec<[ChainCoef; 2]> = Vec::with_capacity(nb);
         let mut places: Vec<[Place; 2]> = Vec::with_capacity(nb);
-        let mut last_inv: [Option<Dense>; 2] = [None, None];
-        let mut prev_rows: [Option<std::ops::Range<usize>>; 2] = [None, None];
+        // Per chain, the block eliminated last: its rows and inverse pivot.
+        let mut last: [Option<(std::ops::Range<usize>, Dense)>; 2] = [None, None];
         for k in 0..nb {
             let mut pair: Vec<(ChainCoef, Place)> = Vec::with_capacity(2);
             for (side, blocks) in [&left, &right].into_iter().enumerate() {
                 let rows = blocks[k].clone();
                 let (lo, hi) = (rows.start, rows.end);
-                let mut d = Dense::of(a, rows.clone(), lo as isize..hi as isize);
-                if let (Some(pr), Some(pinv)) = (&prev_rows[side], &last_inv[side]) {
-                    let c = Dense::of(a, rows.clone(), pr.start as isize..pr.end as isize);
-                    d.sub_assign(&c.mul(pinv).mul(&c.transpose()));
-                }
-                let dinv = d.spd_inverse(lo)?;
+                let dinv = inverse_pivot(a, rows.clone(), &last[side..=side])?;
                 // Window and interface windows: the left chain runs up, the right one down.
                 let (w0, prev0, next0) = if side == 0 {
                     (lo as isize, lo as isize - I as isize, hi as isize)
@@ -438,24 +449,15 @@ impl BlockLdl {
                         hi,
                     },
                 ));
-                last_inv[side] = Some(dinv);
-                prev_rows[side] = Some(rows);
+                last[side] = Some((rows, dinv));
             }
-            let (c1, p1) = pair.pop().unwrap();
-            let (c0, p0) = pair.pop().unwrap();
+            let [(c0, p0), (c1, p1)]: [(ChainCoef, Place); 2] = pair.try_into().unwrap();
             coef.push([c0, c1]);
             places.push([p0, p1]);
         }
         // The separator, with both chains' last blocks eliminated into it.
         let (slo, shi) = (sep.start, sep.end);
-        let mut d = Dense::of(a, sep.clone(), slo as isize..shi as isize);
-        for side in 0..2 {
-            if let (Some(pr), Some(pinv)) = (&prev_rows[side], &last_inv[side]) {
-                let c = Dense::of(a, sep.clone(), pr.start as isize..pr.end as isize);
-                d.sub_assign(&c.mul(pinv).mul(&c.transpose()));
-            }
-        }
-        let dinv = d.spd_inverse(slo)?;
+        let dinv = inverse_pivot(a, sep.clone(), &last)?;
         let w0 = (slo as isize).min((n + pad) as isize - B as isize);
         let (l0, r0) = (slo as isize - I as isize, shi as isize);
         if !fits(w0, B) || !fits(l0, I) || !fits(r0, I) || w0 + (B as isize) < shi as isize {
