@@ -1,7 +1,7 @@
 //! Speed benchmark of the coupled solver (issue 3): the 10-coach LHB train at 44 m/s over the
 //! 25.28 m span of the seed inventory on track R2, dt = 1 ms, for element lengths 1, 0.5 and
 //! 0.25 m. Prints wall time, steps, µs per step, steps per second, the DOF counts and
-//! the distinct rows the fused M/C product stores.
+//! the kilobytes of coefficients the fused M/C product reads a step.
 //!
 //! Run: `cargo bench --bench coupled_step` (release profile; single thread). Results are
 //! recorded in docs/performance.md. A speed target belongs here, never in a timed test.
@@ -75,7 +75,7 @@ fn main() {
         "steps/s",
         "cpu µs/step",
         "peak w [m]",
-        "M/C rows"
+        "M/C KB"
     );
     for h in lengths {
         let mut b = bridge.clone();
@@ -101,10 +101,10 @@ fn main() {
             peak = r.max_midspan_displacement_m();
         }
         let (ns, nv) = sys.dofs();
-        // Distinct rows the fused M/C product stores (see `FusedPair`).
-        let mc_rows = FusedPair::new(&s.mass, &s.damping).distinct_rows();
+        // Coefficients the fused M/C product reads (see `FusedPair`), KB.
+        let mc_kb = FusedPair::new(&s.mass, &s.damping).coefficient_bytes() as f64 / 1024.0;
         println!(
-            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>12.2} {:>20.13e} {:>9}",
+            "{:>9.2} {:>6} {:>6} {:>9.2} {:>8} {:>10.3} {:>10.2} {:>12.0} {:>12.2} {:>20.13e} {:>9.1}",
             h,
             ns,
             nv,
@@ -115,7 +115,7 @@ fn main() {
             steps as f64 / best,
             best_cpu / steps as f64 * 1e6,
             peak,
-            mc_rows
+            mc_kb
         );
     }
 }

@@ -663,13 +663,13 @@ fn separator(s: &SepCoef, xp: &mut [f64], win: usize, left: usize, right: usize)
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// A diagonally dominant matrix of `stations` stations of `sizes(s)` DOFs each, every
     /// station coupled to itself and its neighbours (the structure of a rail/deck mesh), with
     /// irregular entries.
-    fn stations(sizes: &[usize]) -> SymBand {
+    pub(in crate::fe::band) fn stations(sizes: &[usize]) -> SymBand {
         let n: usize = sizes.iter().sum();
         let starts: Vec<usize> = sizes
             .iter()
@@ -707,7 +707,7 @@ mod tests {
     }
 
     /// Rail-only approaches, a rail/deck span with supports of 3 DOFs, as in `Structure`.
-    fn mesh(approach: usize, span: usize) -> Vec<usize> {
+    pub(in crate::fe::band) fn mesh(approach: usize, span: usize) -> Vec<usize> {
         let mut s = vec![2; approach];
         s.push(3);
         s.extend(std::iter::repeat_n(4, span));

@@ -12,27 +12,61 @@ use super::{Run, Runs, SymBand};
 ///
 /// **Rows are stored once per distinct content** (compared bit for bit). On a uniform stretch
 /// of mesh rows repeat: every rail-deflection row of an approach has the same coefficients.
-/// A span's rows do not, as its element lengths come from node coordinates and differ in the
-/// last bits; the 0.5 m benchmark mesh has 204 distinct rows of 444, so the product reads
-/// 52 KB of coefficients a step instead of 114 KB. Each row points into a pool of the
-/// distinct `(A row, B row)` pairs. The coefficients and the order of operations are
-/// unchanged, so the product is the same bit for bit.
+/// Each row points into a pool of the distinct `(A row, B row)` pairs.
+///
+/// **Rail-over-deck stations go by blocks** ([`Kernel::Grid`]): four rows at a time from the
+/// 4 × 4 blocks of their station and its two neighbours, reading only the blocks' non-zeros
+/// (18 of a row's 32 stored coefficients on the span, where the mass does not couple rail
+/// and deck) and each neighbour's values once for the four rows. On the 0.5 m benchmark mesh
+/// 200 of the 444 rows go so; the product reads 41 KB of coefficients instead of 52 KB and
+/// takes 1,850 TSC ticks instead of 2,950 (session 11).
+///
+/// The AVX2 kernels give the portable kernels' bits.
 #[derive(Debug, Clone)]
 pub struct FusedPair {
     n: usize,
     bw: usize,
-    runs: Vec<Run>,
+    /// The runs of rows, in row order, and the kernel of each.
+    runs: Vec<(Run, Kernel)>,
     /// Distinct row pairs: `m` coefficients of `A[i][i−H] … A[i][i+H]` padded with zeros to a
     /// multiple of 4, then the same `m` of `B`, for a run of half-width `H`. Stored in cache
     /// lines, so that every pair (a multiple of 8 values) starts on one and no 4-wide load of
     /// a coefficient straddles two lines.
     pool: Vec<Line>,
-    /// Per row, where its pair starts in `pool`.
+    /// Per row, where its pair starts in `pool` (`usize::MAX` for a row of a grid run, which
+    /// takes its coefficients from `grid`).
     row_at: Vec<usize>,
-    /// Per run: whether its rows take two pairs in turn (`row_at` of period 2), as the rail
-    /// rows of a uniform approach do (deflection and rotation rows alternate). Such a run of
-    /// 8 coefficients a row keeps its two pairs in registers ([`mul2_run_avx2`]).
-    alternating: Vec<bool>,
+    /// Coefficient vectors of the grid runs' groups (see [`Kernel::Grid`]).
+    grid: Vec<Lanes>,
+}
+
+/// How the rows of one [`FusedPair`] run are multiplied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kernel {
+    /// Row by row, each row's pair read from the pool ([`mul2_run`]).
+    Rows,
+    /// Row by row for a run whose rows take two pairs in turn (`row_at` of period 2), as the
+    /// rail rows of a uniform approach do (deflection and rotation rows alternate); its 8
+    /// coefficients a row are kept in registers ([`mul2_alternating_avx2`]).
+    Alternating,
+    /// In groups of four rows whose non-zeros lie in the 12 columns from four before the
+    /// group to eight after its first row, as the rows of a rail-over-deck station do
+    /// (rail w, θ, deck w, θ; a station couples only to its two neighbours). See
+    /// [`mul2_grid`]. The groups' coefficient vectors start at `grid[at]`; `a_off`, `b_off`
+    /// say whether `A`, `B` have non-zeros in the off-diagonal 2 × 2 blocks of a group's
+    /// 4 × 4 blocks (the mass matrix does not couple rail and deck, the damping does).
+    Grid { at: usize, a_off: bool, b_off: bool },
+}
+
+/// Four values on 32 bytes, for aligned 4-wide loads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(32))]
+struct Lanes([f64; 4]);
+
+/// Coefficient vectors a grid group stores: for each of its three column blocks the two
+/// diagonal-part vectors of each matrix and two off-diagonal ones where the matrix has them.
+const fn grid_vectors(a_off: bool, b_off: bool) -> usize {
+    3 * (4 + 2 * a_off as usize + 2 * b_off as usize)
 }
 
 /// Eight values on one 64-byte cache line.
@@ -153,25 +187,26 @@ unsafe fn mul2_run_avx2(
     true
 }
 
-/// Runs of 8 coefficients a row (half-width 3) split where their rows take two pairs in turn
-/// for at least [`ALTERNATING_MIN`] rows, those stretches marked; other runs as they are. The
-/// rows and their order are unchanged, so the product is too.
-fn split_alternating(runs: &[Run], row_at: &[usize]) -> (Vec<Run>, Vec<bool>) {
-    let (mut out, mut alt) = (Vec::new(), Vec::new());
-    let mut push = |start: usize, end: usize, width: usize, a: bool| {
+/// Runs by rows of 8 coefficients a row (half-width 3) split where their rows take two pairs
+/// in turn for at least [`ALTERNATING_MIN`] rows, those stretches marked
+/// [`Kernel::Alternating`]; other runs as they are. The rows and their order are unchanged,
+/// so the product is too.
+fn split_alternating(runs: &[(Run, Kernel)], row_at: &[usize]) -> Vec<(Run, Kernel)> {
+    let mut out = Vec::new();
+    let mut push = |start: usize, end: usize, width: usize, kind: Kernel| {
         if start < end {
-            out.push(Run {
+            let run = Run {
                 start,
                 end,
                 width,
                 offset: 0,
-            });
-            alt.push(a);
+            };
+            out.push((run, kind));
         }
     };
-    for r in runs {
-        if padded_row(r.width) != 8 {
-            push(r.start, r.end, r.width, false);
+    for &(r, kind) in runs {
+        if kind != Kernel::Rows || padded_row(r.width) != 8 {
+            push(r.start, r.end, r.width, kind);
             continue;
         }
         let mut from = r.start;
@@ -183,17 +218,17 @@ fn split_alternating(runs: &[Run], row_at: &[usize]) -> (Vec<Run>, Vec<bool>) {
                 j += 1;
             }
             if j - i >= ALTERNATING_MIN {
-                push(from, i, r.width, false);
-                push(i, j, r.width, true);
+                push(from, i, r.width, Kernel::Rows);
+                push(i, j, r.width, Kernel::Alternating);
                 from = j;
                 i = j;
             } else {
                 i += 1;
             }
         }
-        push(from, r.end, r.width, false);
+        push(from, r.end, r.width, Kernel::Rows);
     }
-    (out, alt)
+    out
 }
 
 /// Shortest stretch of alternating rows worth its own kernel (loading the two pairs costs
@@ -291,6 +326,146 @@ unsafe fn mul2_alternating_avx2(pool: &[f64], at: &[usize], x: &[f64], y: &[f64]
     }
 }
 
+/// `out = A·x + B·y` over a grid run (see [`Kernel::Grid`]) in groups of four rows. A group's
+/// rows `r0 … r3` take their non-zeros from three column blocks of four, `c0 … c3` each (the
+/// block before the group's own, its own, the one after). Per block and matrix, with the
+/// block's values `v`, the lanes of `w = (v0, v0, v2, v2)` and `t = (v1, v1, v3, v3)` (an
+/// unpack of `v` with itself) enter by one fused multiply–add each:
+/// - the diagonal part `d_w·w + d_t·t`, lane `l` of `d_w` being `M[r_l][c_{l&2}]` and of
+///   `d_t` being `M[r_l][c_{(l&2)+1}]`, covers the block's two diagonal 2 × 2 blocks;
+/// - the off-diagonal part `o_w·w + o_t·t`, lane `l` of `o_w` being `M[r_{l^2}][c_{l&2}]` (of
+///   `o_t`, column `c_{(l&2)+1}`), covers the other two, into sums whose halves are swapped at
+///   the end (lane `l` belongs to row `r_{l^2}`).
+///
+/// `A`'s diagonal parts go into lane sums `sa`, `B`'s into `sb`, both off-diagonal parts
+/// (`A`'s first in each block) into `so`, all starting at −0.0, and row `r_l` is
+/// `(sa_l + sb_l) + so_{l^2}`. Three chains of six multiply–adds, where the row kernel of a
+/// rail-over-deck row (15 coefficients padded to 16, twice) takes eight 4-wide ones a row
+/// and loads its coefficients and both windows for each: here a group loads each
+/// block's values once, and only the 18 coefficient vectors of its non-zeros (24 where
+/// `A` couples rail and deck as well).
+///
+/// `grid` holds the run's groups one after another, `grid_vectors(AO, BO)` each: per block,
+/// `A`'s `d_w`, `d_t`, (`o_w`, `o_t` if `AO`), then `B`'s likewise (if `BO`). `x`, `y` hold
+/// the run's values with four more before and after.
+#[inline(always)]
+fn mul2_grid<const AO: bool, const BO: bool>(
+    grid: &[Lanes],
+    x: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+) {
+    let per = grid_vectors(AO, BO);
+    assert!(out.len() % 4 == 0 && x.len() == out.len() + 8 && y.len() == x.len());
+    assert!(grid.len() >= out.len() / 4 * per);
+    // s += c_w·w + c_t·t, lane by lane, with w, t the unpacked lanes of v.
+    fn part(s: &mut [f64; 4], cw: &Lanes, ct: &Lanes, v: &[f64]) {
+        for l in 0..4 {
+            s[l] = cw.0[l].mul_add(v[l & 2], s[l]);
+        }
+        for l in 0..4 {
+            s[l] = ct.0[l].mul_add(v[(l & 2) + 1], s[l]);
+        }
+    }
+    for (g, (o, c)) in out
+        .chunks_exact_mut(4)
+        .zip(grid.chunks_exact(per))
+        .enumerate()
+    {
+        let (mut sa, mut sb, mut so) = ([-0.0_f64; 4], [-0.0_f64; 4], [-0.0_f64; 4]);
+        let mut c = c.iter();
+        let mut next = || c.next().expect("grid_vectors per group");
+        for j in 0..3 {
+            let (xv, yv) = (&x[4 * (g + j)..][..4], &y[4 * (g + j)..][..4]);
+            part(&mut sa, next(), next(), xv);
+            if AO {
+                part(&mut so, next(), next(), xv);
+            }
+            part(&mut sb, next(), next(), yv);
+            if BO {
+                part(&mut so, next(), next(), yv);
+            }
+        }
+        for l in 0..4 {
+            o[l] = if AO || BO {
+                (sa[l] + sb[l]) + so[l ^ 2]
+            } else {
+                sa[l] + sb[l]
+            };
+        }
+    }
+}
+
+/// [`mul2_grid`] in AVX2 registers: the same multiply–adds lane for lane, the unpacks by
+/// `vunpcklpd`/`vunpckhpd`, the halves of the off-diagonal sums swapped by `vperm2f128`; so
+/// the same bits.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn mul2_grid_avx2<const AO: bool, const BO: bool>(
+    grid: &[Lanes],
+    x: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_fmadd_pd, _mm256_load_pd, _mm256_loadu_pd, _mm256_permute2f128_pd,
+        _mm256_set1_pd, _mm256_storeu_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+    };
+    let per = grid_vectors(AO, BO);
+    let groups = out.len() / 4;
+    assert!(out.len() % 4 == 0 && x.len() == out.len() + 8 && y.len() == x.len());
+    assert!(grid.len() >= groups * per);
+    for g in 0..groups {
+        // SAFETY: g < groups, so the group's `per` vectors are in `grid` (asserted above),
+        // its blocks x[4(g + j)..][..4], j < 3, in x and y (x.len() = 4·groups + 8), and its
+        // rows in out. Lanes are 32-byte aligned, for the aligned loads.
+        unsafe {
+            let c = grid.as_ptr().add(g * per).cast::<f64>();
+            let mut k = 0;
+            // Macros rather than closures: a closure is not always inlined into this
+            // function, and outside it the intrinsics lose their target features.
+            macro_rules! coef {
+                () => {{
+                    k += 1;
+                    _mm256_load_pd(c.add(4 * (k - 1)))
+                }};
+            }
+            macro_rules! part {
+                ($s:ident, $v:ident) => {{
+                    let (cw, ct) = (coef!(), coef!());
+                    $s = _mm256_fmadd_pd(cw, _mm256_unpacklo_pd($v, $v), $s);
+                    $s = _mm256_fmadd_pd(ct, _mm256_unpackhi_pd($v, $v), $s);
+                }};
+            }
+            let (mut sa, mut sb, mut so) = (
+                _mm256_set1_pd(-0.0),
+                _mm256_set1_pd(-0.0),
+                _mm256_set1_pd(-0.0),
+            );
+            for j in 0..3 {
+                let xv = _mm256_loadu_pd(x.as_ptr().add(4 * (g + j)));
+                let yv = _mm256_loadu_pd(y.as_ptr().add(4 * (g + j)));
+                part!(sa, xv);
+                if AO {
+                    part!(so, xv);
+                }
+                part!(sb, yv);
+                if BO {
+                    part!(so, yv);
+                }
+            }
+            let mut v = _mm256_add_pd(sa, sb);
+            if AO || BO {
+                v = _mm256_add_pd(v, _mm256_permute2f128_pd::<0x01>(so, so));
+            }
+            _mm256_storeu_pd(out.as_mut_ptr().add(4 * g), v);
+        }
+    }
+}
+
 /// Coefficients per row of a [`FusedPair`] run of half-width `h`: `2h + 1` rounded up to a
 /// multiple of 4.
 fn padded_row(h: usize) -> usize {
@@ -345,20 +520,110 @@ impl FusedPair {
                 .collect()
         };
         // Rows are grouped as in `Runs::build` (only the widths are kept: coefficients go to
-        // the pool), and equal pairs, compared bit for bit, are stored once.
+        // the pool or the grid).
         let rows = Runs::build(n, bw, reach, |_| 0, |_, _, _| 0.0);
+        // Grid runs where their groups fit (see `Kernel::Grid`) and take fewer multiply–adds
+        // than the row kernel; the rest of each run stays by rows. (A grid run reads four
+        // values before and after its rows, within the padding: bw ≥ 3, odd.)
+        let fits = |g: usize| {
+            (g..g + 4).all(|i| {
+                (i.saturating_sub(bw)..(i + bw + 1).min(n)).all(|j| {
+                    (j + 4 >= g && j < g + 8) || (a.get(i, j) == 0.0 && b.get(i, j) == 0.0)
+                })
+            })
+        };
+        // Block `j` of group `g`: the diagonal-part vectors of `mat`, then the off-diagonal.
+        let vectors = |mat: &SymBand, g: usize, j: usize| {
+            let cb = (g + 4 * j) as isize - 4;
+            let lane = |f: &dyn Fn(usize) -> (usize, isize)| {
+                Lanes(std::array::from_fn(|l| {
+                    let (i, col) = f(l);
+                    get(mat, i, col)
+                }))
+            };
+            [
+                lane(&|l| (g + l, cb + (l & 2) as isize)),
+                lane(&|l| (g + l, cb + (l & 2) as isize + 1)),
+                lane(&|l| (g + (l ^ 2), cb + (l & 2) as isize)),
+                lane(&|l| (g + (l ^ 2), cb + (l & 2) as isize + 1)),
+            ]
+        };
+        let mut grid = Vec::new();
+        let mut pieces: Vec<(Run, Kernel)> = Vec::new();
+        for r in &rows.runs {
+            let piece = |start: usize, end: usize, kind: Kernel| {
+                let run = Run {
+                    start,
+                    end,
+                    width: r.width,
+                    offset: 0,
+                };
+                (run, kind)
+            };
+            // The anchor (row mod 4) with the most fitting groups.
+            let groups = (0..4)
+                .map(|off| {
+                    (r.start + off..r.end.saturating_sub(3))
+                        .step_by(4)
+                        .filter(|&g| fits(g))
+                        .collect::<Vec<_>>()
+                })
+                .fold(
+                    Vec::new(),
+                    |best, gs| if gs.len() > best.len() { gs } else { best },
+                );
+            // Whether `mat` has non-zeros in the off-diagonal blocks of group `g`.
+            let off = |mat: &SymBand, g: usize| {
+                (0..3).any(|j| vectors(mat, g, j)[2..].iter().any(|v| v.0 != [0.0; 4]))
+            };
+            let flagged: Vec<(usize, bool, bool)> =
+                groups.iter().map(|&g| (g, off(a, g), off(b, g))).collect();
+            let mut from = r.start;
+            // Stretches of consecutive groups with the same off-diagonal blocks.
+            for stretch in flagged.chunk_by(|p, q| q.0 - p.0 == 4 && (p.1, p.2) == (q.1, q.2)) {
+                let (start, a_off, b_off) = stretch[0];
+                let end = stretch[stretch.len() - 1].0 + 4;
+                // A stretch of one group is worth its run: the run costs only its dispatch.
+                if grid_vectors(a_off, b_off) >= 2 * padded_row(r.width) {
+                    continue;
+                }
+                if from < start {
+                    pieces.push(piece(from, start, Kernel::Rows));
+                }
+                let at = grid.len();
+                for &(g, _, _) in stretch {
+                    for j in 0..3 {
+                        let [dw, dt, ow, ot] = vectors(a, g, j);
+                        grid.extend([dw, dt]);
+                        if a_off {
+                            grid.extend([ow, ot]);
+                        }
+                        let [dw, dt, ow, ot] = vectors(b, g, j);
+                        grid.extend([dw, dt]);
+                        if b_off {
+                            grid.extend([ow, ot]);
+                        }
+                    }
+                }
+                pieces.push(piece(start, end, Kernel::Grid { at, a_off, b_off }));
+                from = end;
+            }
+            if from < r.end {
+                pieces.push(piece(from, r.end, Kernel::Rows));
+            }
+        }
+        // The rows' pairs, equal ones (compared bit for bit) stored once.
         let mut pool = Vec::new();
         let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
-        let mut row_at = Vec::with_capacity(n);
-        for r in &rows.runs {
-            for i in r.start..r.end {
+        let mut row_at = vec![usize::MAX; n];
+        for (r, _) in pieces.iter().filter(|(_, k)| *k == Kernel::Rows) {
+            for (i, at) in row_at.iter_mut().enumerate().take(r.end).skip(r.start) {
                 let c = pair(i, r.width);
                 let key: Vec<u64> = c.iter().map(|v| v.to_bits()).collect();
-                let at = *seen.entry(key).or_insert_with(|| {
+                *at = *seen.entry(key).or_insert_with(|| {
                     pool.extend_from_slice(&c);
                     pool.len() - c.len()
                 });
-                row_at.push(at);
             }
         }
         // Each pair holds 2·padded_row(h) values, a multiple of 8: whole lines.
@@ -367,14 +632,14 @@ impl FusedPair {
             .chunks_exact(8)
             .map(|c| Line(c.try_into().expect("eight values")))
             .collect();
-        let (runs, alternating) = split_alternating(&rows.runs, &row_at);
+        let runs = split_alternating(&pieces, &row_at);
         Self {
             n,
             bw,
             runs,
             pool,
             row_at,
-            alternating,
+            grid,
         }
     }
 
@@ -395,10 +660,22 @@ impl FusedPair {
     /// Number of distinct rows stored (see [`FusedPair`]); the matrices have `n` rows.
     #[must_use]
     pub fn distinct_rows(&self) -> usize {
-        let mut at = self.row_at.clone();
+        let mut at: Vec<usize> = self
+            .row_at
+            .iter()
+            .copied()
+            .filter(|&a| a != usize::MAX)
+            .collect();
         at.sort_unstable();
         at.dedup();
         at.len()
+    }
+
+    /// Bytes of coefficients the product reads a pass: the distinct row pairs and the grid
+    /// groups' vectors.
+    #[must_use]
+    pub fn coefficient_bytes(&self) -> usize {
+        std::mem::size_of_val(self.pool.as_slice()) + std::mem::size_of_val(self.grid.as_slice())
     }
 
     /// `out = A·x + B·y`, with `x_pad`, `y_pad` of length `n + 2b` holding `x`, `y` at
@@ -423,7 +700,33 @@ impl FusedPair {
         let p = self.padding();
         assert!(x_pad.len() == self.n + 2 * p && y_pad.len() == x_pad.len() && out.len() == self.n);
         let pool = self.pool();
-        for (r, &alternating) in self.runs.iter().zip(&self.alternating) {
+        for &(r, kind) in &self.runs {
+            if let Kernel::Grid { at, a_off, b_off } = kind {
+                let window = p + r.start - 4..p + r.end + 4;
+                let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
+                let (g, o) = (&self.grid[at..], &mut out[r.start..r.end]);
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU supports AVX2 and FMA (checked above).
+                    unsafe {
+                        match (a_off, b_off) {
+                            (false, false) => mul2_grid_avx2::<false, false>(g, x, y, o),
+                            (false, true) => mul2_grid_avx2::<false, true>(g, x, y, o),
+                            (true, false) => mul2_grid_avx2::<true, false>(g, x, y, o),
+                            (true, true) => mul2_grid_avx2::<true, true>(g, x, y, o),
+                        }
+                    }
+                    continue;
+                }
+                match (a_off, b_off) {
+                    (false, false) => mul2_grid::<false, false>(g, x, y, o),
+                    (false, true) => mul2_grid::<false, true>(g, x, y, o),
+                    (true, false) => mul2_grid::<true, false>(g, x, y, o),
+                    (true, true) => mul2_grid::<true, true>(g, x, y, o),
+                }
+                continue;
+            }
+            let alternating = kind == Kernel::Alternating;
             let m = padded_row(r.width);
             let at = &self.row_at[r.start..r.end];
             let window = p + r.start - r.width..p + r.end + m - r.width - 1;
@@ -460,6 +763,7 @@ impl FusedPair {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fe::band::block::tests::{mesh, stations};
     use crate::fe::band::tests::{spd, two_widths};
 
     #[test]
@@ -543,13 +847,8 @@ mod tests {
         for n in [2, 9, 13, 14, 15, 16, 17, 18, 31, 64] {
             let (a, b) = (beam(n, 1.0), beam(n, 0.03));
             let p = FusedPair::new(&a, &b);
-            let alt: usize = p
-                .runs
-                .iter()
-                .zip(&p.alternating)
-                .filter(|(_, &a)| a)
-                .map(|(r, _)| r.end - r.start)
-                .sum();
+            let alternating = || p.runs.iter().filter(|(_, k)| *k == Kernel::Alternating);
+            let alt: usize = alternating().map(|(r, _)| r.end - r.start).sum();
             // Rows 3..n − 3 are alike in period 2 (the first three lack part of the lower
             // band, the last three part of the upper one, and their diagonals differ), so
             // the split takes them exactly when there are ALTERNATING_MIN of them.
@@ -558,8 +857,8 @@ mod tests {
                 n >= 6 + ALTERNATING_MIN,
                 "n = {n}: {alt} rows alternate"
             );
-            for (r, &a) in p.runs.iter().zip(&p.alternating).filter(|(_, &a)| a) {
-                assert!(a && r.end - r.start >= ALTERNATING_MIN);
+            for (r, _) in alternating() {
+                assert!(r.end - r.start >= ALTERNATING_MIN);
                 assert!((r.start + 2..r.end).all(|j| p.row_at[j] == p.row_at[j - 2]));
             }
             let (x, y, portable) = fast_equals_portable(&p, n);
@@ -609,6 +908,104 @@ mod tests {
                 "{i}: {} vs {e}",
                 out[i]
             );
+        }
+    }
+
+    /// `p`'s product on fixed inputs agrees with the two band products to rounding: within
+    /// 1e-14 of the sum of the terms' magnitudes (16 terms of a rail/deck row, each rounded
+    /// once into one of up to three sums, then two additions: a few units in the last place of
+    /// that sum), and the AVX2 kernels give the portable bits.
+    fn product_holds(p: &FusedPair, a: &SymBand, b: &SymBand) {
+        let n = a.n();
+        let (x, y, portable) = fast_equals_portable(p, n);
+        let pad = p.padding();
+        let (xs, ys) = (&x[pad..pad + n], &y[pad..pad + n]);
+        let (mut ax, mut by) = (vec![0.0; n], vec![0.0; n]);
+        a.mul_vec(xs, &mut ax);
+        b.mul_vec(ys, &mut by);
+        let bw = a.bandwidth().max(b.bandwidth());
+        for i in 0..n {
+            let mag: f64 = (i.saturating_sub(bw)..(i + bw + 1).min(n))
+                .map(|j| (a.get(i, j) * xs[j]).abs() + (b.get(i, j) * ys[j]).abs())
+                .sum();
+            let e = ax[i] + by[i];
+            assert!(
+                (portable[i] - e).abs() <= 1e-14 * mag,
+                "row {i} of {n}: {} vs {e}",
+                portable[i]
+            );
+        }
+    }
+
+    /// Rows in grid runs, by the runs' off-diagonal flags `(a_off, b_off)`.
+    fn grid_rows(p: &FusedPair) -> std::collections::BTreeMap<(bool, bool), usize> {
+        let mut rows = std::collections::BTreeMap::new();
+        for (r, k) in &p.runs {
+            if let Kernel::Grid { a_off, b_off, .. } = *k {
+                *rows.entry((a_off, b_off)).or_insert(0) += r.end - r.start;
+            }
+        }
+        rows
+    }
+
+    /// Station matrices as the block solver's tests build them (rail-only approaches of 2 DOFs
+    /// a station, a rail/deck span of 4 with supports of 3, every station coupled to its
+    /// neighbours in full): the span's rows go to grid runs, with both off-diagonal parts as
+    /// the coupling is full, and the product holds. Approaches alone and short spans (no
+    /// group of four whose non-zeros fit) stay by rows.
+    #[test]
+    fn station_rows_go_to_the_grid_kernel() {
+        for (ap, sp) in [(0, 2), (1, 2), (2, 3), (5, 7), (8, 9), (10, 20), (30, 51)] {
+            let a = stations(&mesh(ap, sp));
+            // The same pattern with other values: 0.4·A plus a varying diagonal.
+            let mut d = SymBand::zeros(a.n(), 0);
+            for i in 0..a.n() {
+                d.add(i, i, 1.0 + (i as f64 * 0.37).cos());
+            }
+            let b = a.plus_scaled(-0.6, &a).plus_scaled(1.0, &d);
+            let p = FusedPair::new(&a, &b);
+            let rows = grid_rows(&p);
+            assert!(
+                rows.keys().all(|&k| k == (true, true)),
+                "{ap}, {sp}: {rows:?}"
+            );
+            let covered: usize = rows.values().sum();
+            // Every 4-DOF station.
+            assert_eq!(covered, 4 * sp, "{ap}, {sp}: {rows:?}");
+            product_holds(&p, &a, &b);
+        }
+    }
+
+    /// The mass and damping matrices of the benchmark's structures (the 25.28 m span of the
+    /// seed inventory on track R2 at 1, 0.5, 0.25 m, and the bare span): on track, every
+    /// 4-DOF station of the span goes to a grid run, without the mass's off-diagonal part
+    /// (mass does not couple rail and deck) but for the first; the bare deck (2 DOFs a
+    /// station, where a grid group would take more multiply–adds than its rows) has no grid
+    /// run. The product holds throughout.
+    #[test]
+    fn mesh_matrices_use_the_grid_kernel_where_it_saves_work() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
+        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
+        let track = inv.track("R2").unwrap();
+        for h in [1.0, 0.5, 0.25] {
+            let mut bridge = inv.bridge("IR-25.28").unwrap().clone();
+            bridge.element_length_m = h;
+            let s =
+                crate::fe::Structure::with_track(&bridge, track, inv.analysis.approach_length_m)
+                    .unwrap();
+            let p = FusedPair::new(&s.mass, &s.damping);
+            // Every 4-DOF station (all but the supports'); the first one's block before it
+            // is not a station (the left support has 3 DOFs), so its group takes the mass's
+            // off-diagonal part as well.
+            let stations = s.deck.x_m.len() - 2;
+            let rows = grid_rows(&p);
+            let expected = [((false, true), 4 * stations - 4), ((true, true), 4)];
+            assert_eq!(rows, expected.into_iter().collect(), "h = {h}");
+            product_holds(&p, &s.mass, &s.damping);
+            let bare = crate::fe::Structure::bridge_only(&bridge).unwrap();
+            let p = FusedPair::new(&bare.mass, &bare.damping);
+            assert!(grid_rows(&p).is_empty(), "h = {h}, bare deck");
+            product_holds(&p, &bare.mass, &bare.damping);
         }
     }
 }
