@@ -1308,31 +1308,34 @@ fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) 
             let (bh, bt) = b.split_at_mut(k + 1);
             (bh[k], bt)
         };
-        let step = Elimination {
-            k,
-            from,
-            inv: 1.0 / pivot_row[k],
-            bk,
-        };
+        let inv = 1.0 / pivot_row[k];
+        let step = Elimination { k, from, inv, bk };
         #[cfg(target_arch = "x86_64")]
-        if avx2 && rs - from <= 16 {
+        let done = avx2 && rs - from <= 16 && {
             // SAFETY: the CPU supports AVX2 and FMA (checked before the loop).
             unsafe { step.rows_avx2(pivot_row, tail, b_tail, rs) };
-            continue;
+            true
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = false;
+        if !done {
+            step.rows(pivot_row, tail, b_tail, rs);
         }
-        step.rows(pivot_row, tail, b_tail, rs);
+        // The pivot's reciprocal takes its place (the diagonal is read again only by the
+        // back-substitution).
+        a[k * rs + k] = inv;
     }
     // Back-substitution, each row's terms from the last column to the first: all but the
-    // last of them use values final long before, so only that term and the division wait on
-    // the row below (summed from the first column, the row's whole chain of multiply–adds
-    // waited).
+    // last of them use values final long before, so only that term and the product with
+    // the pivot's reciprocal wait on the row below (summed from the first column, the row's
+    // whole chain of multiply–adds waited; a division there took 13 cycles more a row).
     for k in (0..r).rev() {
         let row = &a[k * rs + k + 1..k * rs + r];
         let mut s = b[k];
         for (&akj, &bj) in row.iter().zip(&b[k + 1..]).rev() {
             s = (-akj).mul_add(bj, s);
         }
-        b[k] = s / a[k * rs + k];
+        b[k] = s * a[k * rs + k];
     }
 }
 
@@ -1418,7 +1421,8 @@ mod tests {
     }
 
     /// The LU's AVX2 row updates give the portable updates' bits, with and without row
-    /// swaps, for sizes that are and are not multiples of 4.
+    /// swaps, for sizes that are and are not multiples of 4, and the solution solves the
+    /// system.
     #[test]
     fn avx2_lu_equals_portable_bit_for_bit() {
         if !crate::numeric::has_avx2_fma() {
@@ -1436,12 +1440,26 @@ mod tests {
                     }
                 }
                 let b: Vec<f64> = (0..r).map(|_| rnd()).collect();
-                let (mut a1, mut b1, mut a2, mut b2) = (a.clone(), b.clone(), a, b);
+                let (mut a1, mut b1) = (a.clone(), b.clone());
+                let (mut a2, mut b2) = (a.clone(), b.clone());
                 lu_solve_with(&mut a1, &mut b1, r, rs, false);
                 lu_solve_with(&mut a2, &mut b2, r, rs, true);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&b1), bits(&b2), "r = {r}, dominant = {dominant}");
                 assert_eq!(bits(&a1), bits(&a2), "r = {r}, dominant = {dominant}");
+                // And it solves the system: a backward-stable solve leaves a residual of a
+                // few units in the last place of |A|·|x| (r ≤ 16 terms a row; 1e-13 holds
+                // it with a margin of ten or more).
+                for i in 0..r {
+                    let row = &a[i * rs..i * rs + r];
+                    let ax: f64 = row.iter().zip(&b1).map(|(p, q)| p * q).sum();
+                    let mag: f64 = row.iter().zip(&b1).map(|(p, q)| (p * q).abs()).sum();
+                    assert!(
+                        (ax - b[i]).abs() <= 1e-13 * mag.max(b[i].abs()),
+                        "r = {r}, dominant = {dominant}, row {i}: {ax} vs {}",
+                        b[i]
+                    );
+                }
             }
         }
     }
