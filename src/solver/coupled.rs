@@ -812,10 +812,13 @@ impl<'a> CoupledSystem<'a> {
         if !ws.on.is_empty() {
             self.woodbury(ws);
         }
-        // q₊ = q0 + Σ_l ψ_l·(p_l·u₊).
+        // q₊ = q0 + Σ_l ψ_l·(p_l·u₊); `p_l·u₊` kept in `py` (its `h·y` is used up) for the
+        // contact forces.
+        ws.py.clear();
         for ob in &ws.on {
             let w = &consist.wheels[ob.wheel];
             let pu = dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]));
+            ws.py.push(pu);
             let o = consist.units[w.unit].dof_offset;
             for (q, psi) in ws.q_new[o..].iter_mut().zip(&self.psi[ob.wheel]) {
                 *q += psi * pu;
@@ -824,9 +827,10 @@ impl<'a> CoupledSystem<'a> {
         // Contact forces P = P_static + k·(gᵀq − z) + c·(gᵀq̇ − ż).
         for (wi, w) in consist.wheels.iter().enumerate() {
             let gq: f64 = w.attach.iter().map(|&(d, wt)| wt * ws.q_new[d]).sum();
-            ws.forces[wi] = if ws.on_index[wi] != usize::MAX {
-                let ob = &ws.on[ws.on_index[wi]];
-                ob.beta + ob.kappa * gq - dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))
+            let on = ws.on_index[wi];
+            ws.forces[wi] = if on != usize::MAX {
+                let ob = &ws.on[on];
+                ob.beta + ob.kappa * gq - ws.py[on]
             } else {
                 let (z, zd) = ws.r[wi];
                 let gq_dot: f64 = w
@@ -1205,6 +1209,8 @@ struct Workspace {
     eta: Vec<f64>,
     cap: Vec<f64>,
     zy: Vec<f64>,
+    /// Per wheel on the beam, `h·y` for the capacitance, then `h·u₊` for `q₊` and the
+    /// contact force.
     py: Vec<f64>,
 }
 
