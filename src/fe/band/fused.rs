@@ -7,14 +7,14 @@ use super::{Run, Runs, SymBand};
 /// for the fused product `A·x + B·y` that forms the Newmark right-hand side `M·ũa + C·ũv` in
 /// one pass. Each row holds `2b + 1` entries centred on the diagonal; the inputs are padded
 /// with `b` zeros at each end so the inner loop has a fixed length and no branches. As for
-/// [`LdlBand`], rows are grouped into runs of half-width `min(3, b)` or `b` by the reach of
+/// [`LdlBand`](super::LdlBand), rows are grouped into runs of half-width `min(3, b)` or `b` by the reach of
 /// their non-zeros (3 on rail-only approaches), and the exact zeros outside are skipped.
 ///
 /// **Rows are stored once per distinct content** (compared bit for bit). On a uniform stretch
 /// of mesh rows repeat: every rail-deflection row of an approach has the same coefficients.
 /// Each row points into a pool of the distinct `(A row, B row)` pairs.
 ///
-/// **Rail-over-deck stations go by blocks** ([`Kernel::Grid`]): four rows at a time from the
+/// **Rail-over-deck stations go by blocks**: four rows at a time from the
 /// 4 × 4 blocks of their station and its two neighbours, reading only the blocks' non-zeros
 /// (18 of a row's 32 stored coefficients on the span, where the mass does not couple rail
 /// and deck) and each neighbour's values once for the four rows. On the 0.5 m benchmark mesh
@@ -705,25 +705,24 @@ impl FusedPair {
                 let window = p + r.start - 4..p + r.end + 4;
                 let (x, y) = (&x_pad[window.clone()], &y_pad[window]);
                 let (g, o) = (&self.grid[at..], &mut out[r.start..r.end]);
+                // The kernel instantiated for the run's off-diagonal flags.
+                macro_rules! by_flags {
+                    ($kernel:ident) => {
+                        match (a_off, b_off) {
+                            (false, false) => $kernel::<false, false>(g, x, y, o),
+                            (false, true) => $kernel::<false, true>(g, x, y, o),
+                            (true, false) => $kernel::<true, false>(g, x, y, o),
+                            (true, true) => $kernel::<true, true>(g, x, y, o),
+                        }
+                    };
+                }
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
                     // SAFETY: the CPU supports AVX2 and FMA (checked above).
-                    unsafe {
-                        match (a_off, b_off) {
-                            (false, false) => mul2_grid_avx2::<false, false>(g, x, y, o),
-                            (false, true) => mul2_grid_avx2::<false, true>(g, x, y, o),
-                            (true, false) => mul2_grid_avx2::<true, false>(g, x, y, o),
-                            (true, true) => mul2_grid_avx2::<true, true>(g, x, y, o),
-                        }
-                    }
+                    unsafe { by_flags!(mul2_grid_avx2) };
                     continue;
                 }
-                match (a_off, b_off) {
-                    (false, false) => mul2_grid::<false, false>(g, x, y, o),
-                    (false, true) => mul2_grid::<false, true>(g, x, y, o),
-                    (true, false) => mul2_grid::<true, false>(g, x, y, o),
-                    (true, true) => mul2_grid::<true, true>(g, x, y, o),
-                }
+                by_flags!(mul2_grid);
                 continue;
             }
             let alternating = kind == Kernel::Alternating;
