@@ -1317,16 +1317,14 @@ fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) 
         let inv = 1.0 / pivot_row[k];
         let step = Elimination { k, from, inv, bk };
         #[cfg(target_arch = "x86_64")]
-        let done = avx2 && rs - from <= 16 && {
+        if avx2 && rs - from <= 16 {
             // SAFETY: the CPU supports AVX2 and FMA (checked before the loop).
             unsafe { step.rows_avx2(pivot_row, tail, b_tail, rs) };
-            true
-        };
-        #[cfg(not(target_arch = "x86_64"))]
-        let done = false;
-        if !done {
+        } else {
             step.rows(pivot_row, tail, b_tail, rs);
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        step.rows(pivot_row, tail, b_tail, rs);
         // The pivot's reciprocal takes its place (the diagonal is read again only by the
         // back-substitution).
         a[k * rs + k] = inv;

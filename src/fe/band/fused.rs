@@ -397,7 +397,9 @@ fn mul2_grid<const AO: bool, const BO: bool>(
 }
 
 /// [`mul2_grid`] in AVX2 registers: the same multiply–adds lane for lane, the unpacks by
-/// `vunpcklpd`/`vunpckhpd`, the halves of the off-diagonal sums swapped by `vperm2f128`; so
+/// `_mm256_unpacklo_pd`/`_mm256_unpackhi_pd` of a block with itself, the halves of the
+/// off-diagonal sums swapped by `_mm256_permute2f128_pd` (LLVM emits `vmovddup`, `vshufpd`
+/// and `vpermpd` for them); so
 /// the same bits.
 ///
 /// # Safety
@@ -657,9 +659,9 @@ impl FusedPair {
         self.bw + 1
     }
 
-    /// Number of distinct rows stored (see [`FusedPair`]); the matrices have `n` rows.
-    #[must_use]
-    pub fn distinct_rows(&self) -> usize {
+    /// Number of distinct rows stored in the pool (see [`FusedPair`]; grid rows are not).
+    #[cfg(test)]
+    fn distinct_rows(&self) -> usize {
         let mut at: Vec<usize> = self
             .row_at
             .iter()
