@@ -77,6 +77,10 @@ pub struct CoupledSystem<'a> {
     psi: Vec<Vec<f64>>,
     /// Per wheel: for each wheel of the same unit (by index into `consist.wheels`), `G_wl`.
     g_same: Vec<Vec<(usize, f64)>>,
+    /// Every contact is undamped (a coach's wheel–rail springs, an undamped sprung mass), so
+    /// that `h_w = κ_w·N_w` and the capacitance's table part `h_a·R·N_k` is `κ_a·S_ak` with
+    /// `S_ak = N_a·R[e_a, e_k]·N_k` symmetric: [`CoupledSystem::woodbury`] computes half of it.
+    undamped_contacts: bool,
 }
 
 /// Accelerations recorded for one vehicle unit.
@@ -252,9 +256,11 @@ struct OnBeam {
     h: [f64; 4],
     kappa: f64,
     beta: f64,
-    /// `h` and `n` spread over a quad's lanes `(w w, w θ, θ w, θ θ)` for the capacitance rows
-    /// ([`eta_row`]): per node `x` of the element, `h` by the quad's row DOF
-    /// (`[h₂ₓ, h₂ₓ, h₂ₓ₊₁, h₂ₓ₊₁]`) and `n` by its column DOF (`[n₂ₓ, n₂ₓ₊₁, n₂ₓ, n₂ₓ₊₁]`).
+    /// The capacitance table rows' weights and `n` spread over a quad's lanes
+    /// `(w w, w θ, θ w, θ θ)` ([`eta_row`]): per node `x` of the element, the row weights by
+    /// the quad's row DOF (`[h₂ₓ, h₂ₓ, h₂ₓ₊₁, h₂ₓ₊₁]`) and `n` by its column DOF
+    /// (`[n₂ₓ, n₂ₓ₊₁, n₂ₓ, n₂ₓ₊₁]`). The row weights are `h`, or `n` where every contact is
+    /// undamped (the table then holds `S`, see [`CoupledSystem::woodbury`]).
     h_rows: [[f64; 4]; 2],
     n_cols: [[f64; 4]; 2],
 }
@@ -341,9 +347,7 @@ impl<'a> CoupledSystem<'a> {
             let u = &consist.units[w.unit];
             let n = u.mass.len();
             let mut g = DVector::zeros(n);
-            for &(d, wt) in &w.attach {
-                g[d - u.dof_offset] += wt;
-            }
+            g[w.dof - u.dof_offset] = 1.0;
             psi.push(&unit_inv[w.unit] * g);
         }
         let row_major = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
@@ -355,10 +359,7 @@ impl<'a> CoupledSystem<'a> {
                 .iter()
                 .enumerate()
                 .filter(|(_, l)| l.unit == w.unit)
-                .map(|(li, _)| {
-                    let gw: f64 = w.attach.iter().map(|&(d, wt)| wt * psi[li][d - off]).sum();
-                    (li, gw)
-                })
+                .map(|(li, _)| (li, psi[li][w.dof - off]))
                 .collect();
             g_same.push(row);
         }
@@ -381,6 +382,7 @@ impl<'a> CoupledSystem<'a> {
                 .collect(),
             psi: psi.iter().map(|p| p.as_slice().to_vec()).collect(),
             g_same,
+            undamped_contacts: consist.wheels.iter().all(|w| w.damping_n_s_per_m == 0.0),
         })
     }
 
@@ -704,9 +706,7 @@ impl<'a> CoupledSystem<'a> {
         let mut f = vec![0.0; consist.n_dof];
         for w in &consist.wheels {
             let z = -profile.at(front_x_m - w.offset_m).z_m;
-            for &(d, wt) in &w.attach {
-                f[d] += wt * w.stiffness_n_per_m * z;
-            }
+            f[w.dof] += w.stiffness_n_per_m * z;
         }
         let mut q = vec![0.0; consist.n_dof];
         for unit in &consist.units {
@@ -757,14 +757,11 @@ impl<'a> CoupledSystem<'a> {
             let (k, cw) = (w.stiffness_n_per_m, w.damping_n_s_per_m);
             let Some((e, xi)) = beam.locate_near(x, &mut ws.elem_hint[wi]) else {
                 // Rigid ground: z₊ = r, ż₊ = v·r′.
-                let known = k * r + cw * v * r1;
-                for &(d, wt) in &w.attach {
-                    ws.fv[d] += wt * known;
-                }
+                ws.fv[w.dof] += k * r + cw * v * r1;
                 continue;
             };
             let kappa = k + cw * c.a1;
-            let gq_v: f64 = w.attach.iter().map(|&(d, wt)| wt * inp.qv[d]).sum();
+            let gq_v = inp.qv[w.dof];
             let sh = Shape::at(xi, beam.element_length(e));
             let (slots, mask) = (self.elem_slots[e], self.elem_mask[e]);
             let nn: [f64; 4] = std::array::from_fn(|j| sh.n[j] * mask[j]);
@@ -774,9 +771,7 @@ impl<'a> CoupledSystem<'a> {
             let n_uv = dot4(&nn, &slots.map(|i| inp.uv[i]));
             let beta = inp.wheel_static_load_n[wi] - cw * gq_v + cw * (n_uv - v * r1) - k * r;
             let gamma = k * r + cw * (v * r1 - n_uv);
-            for &(d, wt) in &w.attach {
-                ws.fv[d] += wt * gamma;
-            }
+            ws.fv[w.dof] += gamma;
             ws.on_index[wi] = ws.on.len();
             ws.on.push(OnBeam {
                 wheel: wi,
@@ -786,7 +781,10 @@ impl<'a> CoupledSystem<'a> {
                 h,
                 kappa,
                 beta,
-                h_rows: [0, 1].map(|x| [h[2 * x], h[2 * x], h[2 * x + 1], h[2 * x + 1]]),
+                h_rows: {
+                    let hw = if self.undamped_contacts { &nn } else { &h };
+                    [0, 1].map(|x| [hw[2 * x], hw[2 * x], hw[2 * x + 1], hw[2 * x + 1]])
+                },
                 n_cols: [0, 1].map(|y| [nn[2 * y], nn[2 * y + 1], nn[2 * y], nn[2 * y + 1]]),
             });
         }
@@ -801,7 +799,7 @@ impl<'a> CoupledSystem<'a> {
         // padding slot.
         for ob in &ws.on {
             let w = &consist.wheels[ob.wheel];
-            let gq0: f64 = w.attach.iter().map(|&(d, wt)| wt * ws.q_new[d]).sum();
+            let gq0 = ws.q_new[w.dof];
             let coef = ob.beta + ob.kappa * gq0;
             for (&i, &nj) in ob.slots.iter().zip(&ob.n) {
                 ws.u_new[i] += coef * nj;
@@ -826,18 +824,14 @@ impl<'a> CoupledSystem<'a> {
         }
         // Contact forces P = P_static + k·(gᵀq − z) + c·(gᵀq̇ − ż).
         for (wi, w) in consist.wheels.iter().enumerate() {
-            let gq: f64 = w.attach.iter().map(|&(d, wt)| wt * ws.q_new[d]).sum();
+            let gq = ws.q_new[w.dof];
             let on = ws.on_index[wi];
             ws.forces[wi] = if on != usize::MAX {
                 let ob = &ws.on[on];
                 ob.beta + ob.kappa * gq - ws.py[on]
             } else {
                 let (z, zd) = ws.r[wi];
-                let gq_dot: f64 = w
-                    .attach
-                    .iter()
-                    .map(|&(d, wt)| wt * (c.a1 * ws.q_new[d] - inp.qv[d]))
-                    .sum();
+                let gq_dot = c.a1 * ws.q_new[w.dof] - inp.qv[w.dof];
                 inp.wheel_static_load_n[wi]
                     + w.stiffness_n_per_m * (gq - z)
                     + w.damping_n_s_per_m * (gq_dot - zd)
@@ -850,10 +844,14 @@ impl<'a> CoupledSystem<'a> {
     fn woodbury(&self, ws: &mut Workspace) {
         let r = ws.on.len();
         let nn = self.nn;
-        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements. Its
-        // rows, like the capacitance's, have the stride `rs`, a multiple of 4, zeros after
-        // column `r` (see `lu_solve_in_place`), so that the row updates below are whole
-        // 4-wide multiply–adds.
+        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements. Where
+        // every contact is undamped, `h_a = κ_a·N_a` and η_ak = κ_a·S_ak with
+        // S_ak = N_a·R[e_a, e_k]·N_k symmetric (R is): S's upper triangle is computed, then
+        // scaled into both triangles of η. Its rows,
+        // like the capacitance's, have the stride `rs`, a multiple of 4, zeros after column
+        // `r` (see `lu_solve_in_place`), so that the row updates below are whole 4-wide
+        // multiply–adds.
+        let sym = self.undamped_contacts;
         let rs = r.next_multiple_of(4);
         ws.eta.clear();
         ws.eta.resize(r * rs, 0.0);
@@ -864,14 +862,28 @@ impl<'a> CoupledSystem<'a> {
                 let row = (oa.node + x) * nn;
                 &self.r_quads[row..row + nn]
             });
-            let out = &mut ws.eta[a * rs..a * rs + r];
+            let from = if sym { a } else { 0 };
+            let (out, cols) = (&mut ws.eta[a * rs + from..a * rs + r], &ws.on[from..]);
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (checked above).
-                unsafe { eta_row_avx2(rows, &oa.h_rows, &ws.on, out) };
+                unsafe { eta_row_avx2(rows, &oa.h_rows, cols, out) };
                 continue;
             }
-            eta_row(rows, &oa.h_rows, &ws.on, out);
+            eta_row(rows, &oa.h_rows, cols, out);
+        }
+        if sym {
+            // η_ak = κ_a·S_ak in place for k ≥ a, and η_ka = κ_k·S_ak below the diagonal.
+            for (a, oa) in ws.on.iter().enumerate() {
+                let (head, below) = ws.eta.split_at_mut((a + 1) * rs);
+                let row = &mut head[a * rs + a..a * rs + r];
+                row[0] *= oa.kappa;
+                let col = below.iter_mut().skip(a).step_by(rs);
+                for ((e, ok), d) in row[1..].iter_mut().zip(&ws.on[a + 1..]).zip(col) {
+                    *d = ok.kappa * *e;
+                    *e *= oa.kappa;
+                }
+            }
         }
         // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
         // of the same unit that are on the beam.
@@ -1667,5 +1679,90 @@ mod tests {
             .iter()
             .all(|u| !u.carbody_rear_m_per_s2.is_empty()));
         assert_eq!(format!("{full:?}"), format!("{lean:?}"));
+    }
+
+    /// With undamped contacts (a coach's wheelsets) the capacitance's table part from half of
+    /// the symmetric `S` equals the general `h·R·N` over all pairs to rounding: the same run
+    /// both ways, over the R2 track with a class-6 profile at 80 m/s (so that the capacitance
+    /// is far from the identity and wheels enter and leave the beam), with contact stiffnesses
+    /// that differ between wheels. Tolerance, of each history's largest value: 1e-10 for
+    /// displacements and forces (measured 3e-13 and 1e-12) and 1e-9 for accelerations
+    /// (measured 4e-12 for the deck, 5e-11 for the carbodies, whose `a0·(q₊ − q)` carries the
+    /// rounding of `q` times `a0 = 4/dt²`).
+    /// Scaling the mirrored half by `κ_a` instead of `κ_k` moves the deck displacement by
+    /// 2e-3 of its peak.
+    #[test]
+    fn symmetric_table_part_equals_the_general_one() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
+        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
+        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
+        bridge.element_length_m = 1.0;
+        let track = inv.track("R2").unwrap();
+        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
+        let mut consist = Consist::coaches(&inv.trains[0], &inv.vehicles);
+        // Contact stiffnesses that differ from wheel to wheel (by up to 30 %, the wheelsets'
+        // stiffness entries with them), so that κ_a·S_ak and κ_k·S_ak differ.
+        for (i, w) in consist.wheels.iter_mut().enumerate() {
+            let unit = &mut consist.units[w.unit];
+            let extra = 0.1 * (i % 4) as f64 * w.stiffness_n_per_m;
+            let d = w.dof - unit.dof_offset;
+            unit.stiffness[(d, d)] += extra;
+            w.stiffness_n_per_m += extra;
+        }
+        let newmark = Newmark {
+            dt_s: 1e-3,
+            beta: 0.25,
+            gamma: 0.5,
+        };
+        let mut sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
+        assert!(sys.undamped_contacts, "a coach's contacts are undamped");
+        let (x0, x1) = s.running_beam().extent();
+        let cfg = IrregularityConfig {
+            fra_class: 6,
+            seed: 7,
+            ..IrregularityConfig::default()
+        };
+        let profile = generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap();
+        let profile = crate::simulate::windowed(&s, &profile);
+        let half = sys.run(80.0, &profile).unwrap();
+        sys.undamped_contacts = false;
+        let full = sys.run(80.0, &profile).unwrap();
+        let close = |a: &[f64], b: &[f64], tol: f64, what: &str| {
+            assert_eq!(a.len(), b.len());
+            let scale = max_abs(b);
+            assert!(scale > 0.0, "{what} is all zeros");
+            let err = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(err <= tol * scale, "{what}: {err:e} of {scale:e}");
+        };
+        close(
+            &half.midspan_displacement_m,
+            &full.midspan_displacement_m,
+            1e-10,
+            "deck displacement",
+        );
+        close(
+            &half.midspan_acceleration_m_per_s2,
+            &full.midspan_acceleration_m_per_s2,
+            1e-9,
+            "deck acceleration",
+        );
+        close(
+            &half.min_contact_force_n,
+            &full.min_contact_force_n,
+            1e-10,
+            "minimum contact forces",
+        );
+        for (h, f) in half.units.iter().zip(&full.units) {
+            close(
+                &h.carbody_centre_m_per_s2,
+                &f.carbody_centre_m_per_s2,
+                1e-9,
+                "carbody acceleration",
+            );
+        }
     }
 }

@@ -65,8 +65,8 @@ pub enum UnitKind {
     SprungMass,
 }
 
-/// A massless wheel–rail contact: a spring–dashpot between a point of a unit (`attach`) and
-/// the rail top under the wheel.
+/// A massless wheel–rail contact: a spring–dashpot between one DOF of a unit (`dof`: a
+/// wheelset, or a sprung mass that rides on its suspension) and the rail top under the wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wheel {
     /// Distance behind the train front, m.
@@ -79,8 +79,8 @@ pub struct Wheel {
     pub static_load_n: f64,
     /// Index of the unit the suspension attaches to.
     pub unit: usize,
-    /// Attachment: the suspension end moves by `Σ weight·q[dof]` (global vehicle DOFs).
-    pub attach: [(usize, f64); 2],
+    /// The global vehicle DOF at the contact's upper end (its displacement is the end's).
+    pub dof: usize,
 }
 
 /// A train as rigid units and wheels.
@@ -187,7 +187,7 @@ impl Consist {
             damping_n_s_per_m: c,
             static_load_n: mass_kg * GRAVITY_M_PER_S2,
             unit,
-            attach: [(o, 1.0), (o, 0.0)],
+            dof: o,
         });
         self.n_dof += 1;
         self.length_m = self.length_m.max(offset_m);
@@ -226,7 +226,7 @@ impl Consist {
             damping_n_s_per_m: 0.0,
             static_load_n: (mass_kg + p.wheelset_mass_kg) * GRAVITY_M_PER_S2,
             unit,
-            attach: [(o + 1, 1.0), (o + 1, 0.0)],
+            dof: o + 1,
         });
         self.n_dof += 2;
         self.length_m = self.length_m.max(offset_m);
@@ -281,7 +281,7 @@ impl Consist {
                 damping_n_s_per_m: 0.0,
                 static_load_n: axles[w].1,
                 unit,
-                attach: [(o + 6 + w, 1.0), (o + 6 + w, 0.0)],
+                dof: o + 6 + w,
             });
         }
         self.units.push(Unit {
