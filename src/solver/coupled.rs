@@ -38,7 +38,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::profile::RailProfile;
+use super::profile::{ProfileSample, RailProfile};
 use super::vehicle::{Consist, UnitKind, COACH_DOFS};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
@@ -664,16 +664,23 @@ impl<'a> CoupledSystem<'a> {
                     cause,
                 });
             }
-            for (w, &p) in ws.forces.iter().enumerate() {
-                min_p[w] = min_p[w].min(p);
-                max_p[w] = max_p[w].max(p);
-                if p < 0.0 && loss.is_none() {
-                    loss = Some(ContactLoss {
+            // The extremes in one pass without branches (it vectorises); the first tensile
+            // contact is looked for only when there is one.
+            for ((lo, hi), &p) in min_p.iter_mut().zip(&mut max_p).zip(&ws.forces) {
+                *lo = lo.min(p);
+                *hi = hi.max(p);
+            }
+            let tensile = ws.forces.iter().fold(false, |any, &p| any | (p < 0.0));
+            if tensile && loss.is_none() {
+                loss = ws
+                    .forces
+                    .iter()
+                    .position(|&p| p < 0.0)
+                    .map(|axle| ContactLoss {
                         time_s: t,
-                        axle: w,
-                        contact_force_n: p,
+                        axle,
+                        contact_force_n: ws.forces[axle],
                     });
-                }
             }
             disp.push(d);
             acc.push(a_mid);
@@ -748,9 +755,12 @@ impl<'a> CoupledSystem<'a> {
         }
         ws.on.clear();
         ws.on_index.fill(usize::MAX);
+        for (x, w) in ws.x.iter_mut().zip(&consist.wheels) {
+            *x = inp.front_x_m - w.offset_m;
+        }
+        inp.profile.sample_into(&ws.x, &mut ws.samples);
         for (wi, w) in consist.wheels.iter().enumerate() {
-            let x = inp.front_x_m - w.offset_m;
-            let pr = inp.profile.at(x);
+            let (x, pr) = (ws.x[wi], ws.samples[wi]);
             // Downward irregularity r = −z (z: elevation, up) and its slope.
             let (r, r1) = (-pr.z_m, -pr.slope);
             ws.r[wi] = (r, v * r1);
@@ -761,16 +771,24 @@ impl<'a> CoupledSystem<'a> {
                 continue;
             };
             let kappa = k + cw * c.a1;
-            let gq_v = inp.qv[w.dof];
             let sh = Shape::at(xi, beam.element_length(e));
             let (slots, mask) = (self.elem_slots[e], self.elem_mask[e]);
             let nn: [f64; 4] = std::array::from_fn(|j| sh.n[j] * mask[j]);
-            // z₊ = N·u₊ + r, ż₊ = N·u̇₊ + v·N′·u₊ + v·r′ (with the convective term).
-            let h: [f64; 4] =
-                std::array::from_fn(|j| (kappa * sh.n[j] + cw * v * sh.dn[j]) * mask[j]);
-            let n_uv = dot4(&nn, &slots.map(|i| inp.uv[i]));
-            let beta = inp.wheel_static_load_n[wi] - cw * gq_v + cw * (n_uv - v * r1) - k * r;
-            let gamma = k * r + cw * (v * r1 - n_uv);
+            let p_static = inp.wheel_static_load_n[wi];
+            let (h, beta, gamma) = if cw == 0.0 {
+                // An undamped contact (a coach's wheelset): the damping terms below are exact
+                // zeros, so neither N′ nor the rail's velocity is needed.
+                let h: [f64; 4] = std::array::from_fn(|j| kappa * sh.n[j] * mask[j]);
+                (h, p_static - k * r, k * r)
+            } else {
+                // z₊ = N·u₊ + r, ż₊ = N·u̇₊ + v·N′·u₊ + v·r′ (with the convective term).
+                let h: [f64; 4] =
+                    std::array::from_fn(|j| (kappa * sh.n[j] + cw * v * sh.dn[j]) * mask[j]);
+                let n_uv = dot4(&nn, &slots.map(|i| inp.uv[i]));
+                let gq_v = inp.qv[w.dof];
+                let beta = p_static - cw * gq_v + cw * (n_uv - v * r1) - k * r;
+                (h, beta, k * r + cw * (v * r1 - n_uv))
+            };
             ws.fv[w.dof] += gamma;
             ws.on_index[wi] = ws.on.len();
             ws.on.push(OnBeam {
@@ -1216,6 +1234,9 @@ struct Workspace {
     ///
     /// [`BeamMesh::locate_near`]: crate::fe::BeamMesh::locate_near
     elem_hint: Vec<usize>,
+    /// Per wheel: its position along the track and the profile there.
+    x: Vec<f64>,
+    samples: Vec<ProfileSample>,
     r: Vec<(f64, f64)>,
     forces: Vec<f64>,
     eta: Vec<f64>,
@@ -1237,6 +1258,8 @@ impl Workspace {
             on: Vec::with_capacity(nw),
             on_index: vec![usize::MAX; nw],
             elem_hint: vec![0; nw],
+            x: vec![0.0; nw],
+            samples: vec![ProfileSample::default(); nw],
             r: vec![(0.0, 0.0); nw],
             forces: vec![0.0; nw],
             eta: Vec::new(),

@@ -19,6 +19,14 @@ pub struct ProfileSample {
 pub trait RailProfile: Sync {
     /// Elevation and derivatives at `x_m` (m, along the track, `x = 0` at the entry bearing).
     fn at(&self, x_m: f64) -> ProfileSample;
+
+    /// [`RailProfile::at`] at every point of `xs`, into `out` (as many as `xs`): the coupled
+    /// solver samples all its wheels so, with one dynamic call a step instead of one a wheel.
+    fn sample_into(&self, xs: &[f64], out: &mut [ProfileSample]) {
+        for (o, &x) in out.iter_mut().zip(xs) {
+            *o = self.at(x);
+        }
+    }
 }
 
 /// A perfectly smooth rail.
@@ -28,6 +36,10 @@ pub struct Smooth;
 impl RailProfile for Smooth {
     fn at(&self, _x_m: f64) -> ProfileSample {
         ProfileSample::default()
+    }
+
+    fn sample_into(&self, _xs: &[f64], out: &mut [ProfileSample]) {
+        out.fill(ProfileSample::default());
     }
 }
 
@@ -136,6 +148,43 @@ impl RailProfile for Windowed<'_> {
             z_m: w * p.z_m,
             slope: w1 * p.z_m + w * p.slope,
             curvature_per_m: w2 * p.z_m + 2.0 * w1 * p.slope + w * p.curvature_per_m,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sample_into` gives `at`'s values point by point, for the overriding `Smooth` and for
+    /// the default method (a ramp inside a window, so that every branch of both is taken).
+    #[test]
+    fn sampling_many_points_equals_sampling_each() {
+        let ramp = Ramp {
+            start_m: 2.0,
+            end_m: 6.0,
+            rise_m: 0.01,
+        };
+        let windowed = Windowed {
+            inner: &ramp,
+            start_m: 1.0,
+            end_m: 9.0,
+            taper_m: 1.5,
+        };
+        let xs: Vec<f64> = (0..41).map(|i| 0.25 * i as f64).collect();
+        let profiles: [&dyn RailProfile; 3] = [&Smooth, &ramp, &windowed];
+        for p in profiles {
+            let mut out = vec![
+                ProfileSample {
+                    z_m: f64::NAN,
+                    ..ProfileSample::default()
+                };
+                xs.len()
+            ];
+            p.sample_into(&xs, &mut out);
+            for (&x, o) in xs.iter().zip(&out) {
+                assert_eq!(*o, p.at(x), "at x = {x}");
+            }
         }
     }
 }
