@@ -30,6 +30,12 @@
 //! shared by every speed of a sweep. A step therefore costs two banded mat-vecs, two banded
 //! solves and `O(r²)` table work — no dense `n × n` operation, no refactorisation.
 //!
+//! Where every contact is undamped (a coach's wheelsets on their Hertzian springs), `z_w` is
+//! `N_w` scaled, the update is `N·D·Nᵀ` with `D = K − K·G·K` symmetric, and the capacitance is
+//! taken in the symmetric positive definite form `(D⁻¹ + NᵀA⁻¹N)·s = Nᵀy` (see
+//! `SpdCapacitance`): half of its table part, no assembly, and an elimination without
+//! pivoting in half the LU's operations.
+//!
 //! Wheels outside the modelled rail run on rigid ground (their `z` is the irregularity
 //! alone). A contact force below zero (the wheel would lift) is reported with time and axle;
 //! the linear model keeps the contact bilateral. Unbounded growth (|u| or |q| beyond 1 m) or a
@@ -81,6 +87,93 @@ pub struct CoupledSystem<'a> {
     /// that `h_w = κ_w·N_w` and the capacitance's table part `h_a·R·N_k` is `κ_a·S_ak` with
     /// `S_ak = N_a·R[e_a, e_k]·N_k` symmetric: [`CoupledSystem::woodbury`] computes half of it.
     undamped_contacts: bool,
+    /// With undamped contacts in a dynamic step, the symmetric positive definite form of the
+    /// capacitance (see [`SpdCapacitance`]); `None` otherwise.
+    spd: Option<SpdCapacitance>,
+}
+
+/// The Woodbury capacitance in symmetric positive definite form, for undamped contacts
+/// (`h_w = κ_w·N_w`). The vehicles condensed onto the rail add `N·D·Nᵀ` to the structural
+/// matrix, with `D = K − K·G·K` over the wheels on the beam (`K = diag κ`, `G` the
+/// wheel-to-wheel couplings within a unit, zero between units), and the Woodbury identity
+/// gives `u₊ = y − A⁻¹·N·s` with `(D⁻¹ + S)·s = Nᵀ·y`, `S = Nᵀ·A⁻¹·N` (the symmetric table
+/// part): the same `s` as `(I + D·S)·s = D·Nᵀ·y` of the general form, but a symmetric positive
+/// definite system (`D = (K⁻¹ + gᵀ·A_r⁻¹·g)⁻¹` with `A_r` the vehicle's effective matrix
+/// without its contact springs, positive definite when `a0 > 0`; `S` is positive
+/// semi-definite), solved without pivoting from its upper triangle in half the LU's
+/// operations, with no capacitance to assemble. `D` is block diagonal by unit, and the block
+/// of the unit's wheels on the beam is a principal submatrix of its full block, so its inverse
+/// is tabulated for every subset of the unit's wheels.
+#[derive(Debug)]
+struct SpdCapacitance {
+    /// Per wheel: its index among its unit's wheels.
+    local: Vec<usize>,
+    /// Per unit: its number of wheels `m` and, for every subset (bit `i` for its `i`-th
+    /// wheel), `(D_sub)⁻¹` as an `m × m` row-major matrix, zero outside the subset.
+    blocks: Vec<(usize, Vec<f64>)>,
+}
+
+impl SpdCapacitance {
+    /// Largest number of wheels of one unit the tables are built for (a coach has 4).
+    const MAX_UNIT_WHEELS: usize = 6;
+
+    /// The tables, or `None` where the form does not apply: a unit's wheels not consecutive
+    /// in the consist, more than [`Self::MAX_UNIT_WHEELS`] of them, or a block of `D` that is
+    /// not positive definite (as in a static solve, `a0 = 0`, where the bodies' rigid modes
+    /// make it singular).
+    fn new(consist: &Consist, g_same: &[Vec<(usize, f64)>]) -> Option<Self> {
+        let nu = consist.units.len();
+        let mut wheels_of: Vec<Vec<usize>> = vec![Vec::new(); nu];
+        for (wi, w) in consist.wheels.iter().enumerate() {
+            let list = &mut wheels_of[w.unit];
+            if list.last().is_some_and(|&l| l + 1 != wi) {
+                return None;
+            }
+            list.push(wi);
+        }
+        let mut local = vec![0; consist.wheels.len()];
+        let mut blocks = Vec::with_capacity(nu);
+        for list in &wheels_of {
+            let m = list.len();
+            if m > Self::MAX_UNIT_WHEELS {
+                return None;
+            }
+            for (i, &wi) in list.iter().enumerate() {
+                local[wi] = i;
+            }
+            // D over all the unit's wheels, symmetrised (G is symmetric to rounding).
+            let kappa = |i: usize| consist.wheels[list[i]].stiffness_n_per_m;
+            let g = |i: usize, j: usize| {
+                g_same[list[i]]
+                    .iter()
+                    .find(|&&(l, _)| l == list[j])
+                    .map_or(0.0, |&(_, g)| g)
+            };
+            let d = DMatrix::from_fn(m, m, |i, j| {
+                let dij = |i: usize, j: usize| {
+                    let delta = if i == j { kappa(i) } else { 0.0 };
+                    delta - kappa(i) * g(i, j) * kappa(j)
+                };
+                0.5 * (dij(i, j) + dij(j, i))
+            });
+            let mut table = vec![0.0; (1 << m) * m * m];
+            for mask in 1..1usize << m {
+                let members: Vec<usize> = (0..m).filter(|&i| mask & (1 << i) != 0).collect();
+                let sub = DMatrix::from_fn(members.len(), members.len(), |i, j| {
+                    d[(members[i], members[j])]
+                });
+                let inv = sub.cholesky()?.inverse();
+                let block = &mut table[mask * m * m..(mask + 1) * m * m];
+                for (i, &bi) in members.iter().enumerate() {
+                    for (j, &bj) in members.iter().enumerate() {
+                        block[bi * m + bj] = inv[(i, j)];
+                    }
+                }
+            }
+            blocks.push((m, table));
+        }
+        Some(Self { local, blocks })
+    }
 }
 
 /// Accelerations recorded for one vehicle unit.
@@ -363,6 +456,12 @@ impl<'a> CoupledSystem<'a> {
                 .collect();
             g_same.push(row);
         }
+        let undamped_contacts = consist.wheels.iter().all(|w| w.damping_n_s_per_m == 0.0);
+        let spd = if undamped_contacts && c.a0 > 0.0 {
+            SpdCapacitance::new(consist, &g_same)
+        } else {
+            None
+        };
         Ok(Self {
             structure,
             consist,
@@ -382,7 +481,8 @@ impl<'a> CoupledSystem<'a> {
                 .collect(),
             psi: psi.iter().map(|p| p.as_slice().to_vec()).collect(),
             g_same,
-            undamped_contacts: consist.wheels.iter().all(|w| w.damping_n_s_per_m == 0.0),
+            undamped_contacts,
+            spd,
         })
     }
 
@@ -890,50 +990,54 @@ impl<'a> CoupledSystem<'a> {
             }
             eta_row(rows, &oa.h_rows, cols, out);
         }
-        if sym {
-            // η_ak = κ_a·S_ak in place for k ≥ a, and η_ka = κ_k·S_ak below the diagonal.
-            for (a, oa) in ws.on.iter().enumerate() {
-                let (head, below) = ws.eta.split_at_mut((a + 1) * rs);
-                let row = &mut head[a * rs + a..a * rs + r];
-                row[0] *= oa.kappa;
-                let col = below.iter_mut().skip(a).step_by(rs);
-                for ((e, ok), d) in row[1..].iter_mut().zip(&ws.on[a + 1..]).zip(col) {
-                    *d = ok.kappa * *e;
-                    *e *= oa.kappa;
-                }
-            }
-        }
-        // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
-        // of the same unit that are on the beam.
-        ws.py.clear();
-        ws.py.extend(
-            ws.on
-                .iter()
-                .map(|ob| dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))),
-        );
-        ws.cap.clone_from(&ws.eta);
-        ws.zy.clear();
-        for (w, ob) in ws.on.iter().enumerate() {
-            ws.cap[w * rs + w] += 1.0;
-            let mut zy = ws.py[w];
-            for &(l, g) in &self.g_same[ob.wheel] {
-                let li = ws.on_index[l];
-                if li == usize::MAX {
-                    continue;
-                }
-                let f = ob.kappa * g;
-                zy -= f * ws.py[li];
-                let cap = &mut ws.cap[w * rs..w * rs + rs];
-                let eta = &ws.eta[li * rs..li * rs + rs];
-                for (cv, ev) in cap.chunks_exact_mut(4).zip(eta.chunks_exact(4)) {
-                    for (c, &e) in cv.iter_mut().zip(ev) {
-                        *c -= f * e;
+        if let Some(spd) = &self.spd {
+            self.spd_capacitance_solve(spd, ws, rs);
+        } else {
+            if sym {
+                // η_ak = κ_a·S_ak in place for k ≥ a, and η_ka = κ_k·S_ak below the diagonal.
+                for (a, oa) in ws.on.iter().enumerate() {
+                    let (head, below) = ws.eta.split_at_mut((a + 1) * rs);
+                    let row = &mut head[a * rs + a..a * rs + r];
+                    row[0] *= oa.kappa;
+                    let col = below.iter_mut().skip(a).step_by(rs);
+                    for ((e, ok), d) in row[1..].iter_mut().zip(&ws.on[a + 1..]).zip(col) {
+                        *d = ok.kappa * *e;
+                        *e *= oa.kappa;
                     }
                 }
             }
-            ws.zy.push(zy);
+            // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
+            // of the same unit that are on the beam.
+            ws.py.clear();
+            ws.py.extend(
+                ws.on
+                    .iter()
+                    .map(|ob| dot4(&ob.h, &ob.slots.map(|i| ws.u_new[i]))),
+            );
+            ws.cap.clone_from(&ws.eta);
+            ws.zy.clear();
+            for (w, ob) in ws.on.iter().enumerate() {
+                ws.cap[w * rs + w] += 1.0;
+                let mut zy = ws.py[w];
+                for &(l, g) in &self.g_same[ob.wheel] {
+                    let li = ws.on_index[l];
+                    if li == usize::MAX {
+                        continue;
+                    }
+                    let f = ob.kappa * g;
+                    zy -= f * ws.py[li];
+                    let cap = &mut ws.cap[w * rs..w * rs + rs];
+                    let eta = &ws.eta[li * rs..li * rs + rs];
+                    for (cv, ev) in cap.chunks_exact_mut(4).zip(eta.chunks_exact(4)) {
+                        for (c, &e) in cv.iter_mut().zip(ev) {
+                            *c -= f * e;
+                        }
+                    }
+                }
+                ws.zy.push(zy);
+            }
+            lu_solve_in_place(&mut ws.cap, &mut ws.zy, r, rs);
         }
-        lu_solve_in_place(&mut ws.cap, &mut ws.zy, r, rs);
         // u₊ = y − A⁻¹·(U·s). U·s is zero outside the DOFs of the wheels on the beam, so the
         // forward sweeps start at the first block where either of their two chains (one from
         // each end, see `BlockLdl`) meets a wheel, and a block without one skips its product
@@ -959,6 +1063,168 @@ impl<'a> CoupledSystem<'a> {
         for (u, c) in ws.u_new.iter_mut().zip(ws.corr.iter_mut()) {
             *u -= *c;
             *c = 0.0;
+        }
+    }
+}
+
+impl CoupledSystem<'_> {
+    /// `s` of the Woodbury correction into `ws.zy` by [`SpdCapacitance`]: `ws.eta` holds the
+    /// upper triangle of `S` on entry and `D⁻¹ + S` (eliminated) on return.
+    #[inline(always)]
+    fn spd_capacitance_solve(&self, spd: &SpdCapacitance, ws: &mut Workspace, rs: usize) {
+        let (r, wheels) = (ws.on.len(), &self.consist.wheels);
+        // D⁻¹ over each unit's wheels on the beam (consecutive in `on`, as in the consist),
+        // upper triangle.
+        let mut a = 0;
+        while a < r {
+            let unit = wheels[ws.on[a].wheel].unit;
+            let end = a + ws.on[a..]
+                .iter()
+                .take_while(|ob| wheels[ob.wheel].unit == unit)
+                .count();
+            let mask = ws.on[a..end]
+                .iter()
+                .fold(0, |m, ob| m | 1 << spd.local[ob.wheel]);
+            let (m, table) = &spd.blocks[unit];
+            let block = &table[mask * m * m..(mask + 1) * m * m];
+            for i in a..end {
+                let li = spd.local[ws.on[i].wheel];
+                for j in i..end {
+                    let lj = spd.local[ws.on[j].wheel];
+                    ws.eta[i * rs + j] += block[li * m + lj];
+                }
+            }
+            a = end;
+        }
+        // Nᵀ·y.
+        ws.zy.clear();
+        ws.zy.extend(
+            ws.on
+                .iter()
+                .map(|ob| dot4(&ob.n, &ob.slots.map(|i| ws.u_new[i]))),
+        );
+        spd_solve_in_place(&mut ws.eta, &mut ws.zy, r, rs);
+    }
+}
+
+/// Solves the symmetric positive definite `r × r` system `A·x = b` in place (`b` becomes
+/// `x`) by Gaussian elimination without pivoting that reads and updates only the upper
+/// triangle (`A_ik = A_ki`): about `r³/6` multiply–adds, half the LU's, and no pivot search.
+/// The layout is [`lu_solve_in_place`]'s (stride `rs`, zeros after column `r`); row `i`'s
+/// update runs from the multiple of 4 at or before column `i`, and what it writes before
+/// column `i` is never read. Each multiply–add rounds once (`f64::mul_add`).
+#[inline(always)]
+fn spd_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
+    spd_solve_with(a, b, r, rs, true);
+}
+
+/// [`spd_solve_in_place`], its row updates through [`SpdElimination::rows_avx2`] where `avx2`
+/// is set, the padded rows have at most 16 columns and the CPU has AVX2 (checked once here),
+/// else portable; the two give the same bits.
+#[inline(always)]
+fn spd_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
+    assert!(rs % 4 == 0 && rs >= r && a.len() == r * rs && b.len() == r);
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = avx2 && rs <= 16 && crate::numeric::has_avx2_fma();
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = avx2;
+    for k in 0..r {
+        let (head, tail) = a.split_at_mut((k + 1) * rs);
+        let pivot_row = &head[k * rs..k * rs + rs];
+        let (bk, b_tail) = {
+            let (bh, bt) = b.split_at_mut(k + 1);
+            (bh[k], bt)
+        };
+        let step = SpdElimination {
+            k,
+            inv: 1.0 / pivot_row[k],
+            bk,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: the CPU supports AVX2 and FMA (checked before the loop).
+            unsafe { step.rows_avx2(pivot_row, tail, b_tail, rs) };
+        } else {
+            step.rows(pivot_row, tail, b_tail, rs);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        step.rows(pivot_row, tail, b_tail, rs);
+        head[k * rs + k] = step.inv;
+    }
+    for k in (0..r).rev() {
+        let row = &a[k * rs + k + 1..k * rs + r];
+        let mut s = b[k];
+        for (&akj, &bj) in row.iter().zip(&b[k + 1..]).rev() {
+            s = (-akj).mul_add(bj, s);
+        }
+        b[k] = s * a[k * rs + k];
+    }
+}
+
+/// One elimination step `k` of [`spd_solve_in_place`]: every row `i > k` gets
+/// `row −= (A_ki/pivot)·pivot_row` from the multiple of 4 at or before column `i` on, and its
+/// right-hand side the same, each update one fused multiply–add `f·y + x`,
+/// `f = −(A_ki·inv)` with `A_ki` read from the pivot row (the lower triangle is not kept).
+#[derive(Clone, Copy)]
+struct SpdElimination {
+    k: usize,
+    inv: f64,
+    bk: f64,
+}
+
+impl SpdElimination {
+    #[inline(always)]
+    fn rows(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
+        let Self { k, inv, bk } = *self;
+        for ((i, row), bi) in (k + 1..).zip(tail.chunks_exact_mut(rs)).zip(b_tail) {
+            let f = -(pivot_row[i] * inv);
+            let from = i / 4 * 4;
+            for (x, y) in row[from..]
+                .chunks_exact_mut(4)
+                .zip(pivot_row[from..].chunks_exact(4))
+            {
+                for l in 0..4 {
+                    x[l] = f.mul_add(y[l], x[l]);
+                }
+            }
+            *bi = f.mul_add(bk, *bi);
+        }
+    }
+
+    /// [`SpdElimination::rows`] with the pivot row's (at most four) 4-wide pieces held in
+    /// registers for all the rows below: the same multiply–adds, so the same bits (LLVM
+    /// compiled the portable loop's pieces into scalar multiply–adds).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn rows_avx2(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
+        use std::arch::x86_64::{
+            _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+        };
+        let Self { k, inv, bk } = *self;
+        let pieces = rs / 4;
+        assert!(pivot_row.len() == rs && rs % 4 == 0 && pieces <= 4 && k < rs);
+        let mut y = [_mm256_setzero_pd(); 4];
+        for (c, yc) in y.iter_mut().enumerate().take(pieces) {
+            // SAFETY: `4·c + 4 <= rs`, the row's length (asserted).
+            *yc = unsafe { _mm256_loadu_pd(pivot_row.as_ptr().add(4 * c)) };
+        }
+        for ((i, row), bi) in (k + 1..).zip(tail.chunks_exact_mut(rs)).zip(b_tail) {
+            let f = -(pivot_row[i] * inv);
+            let fb = _mm256_set1_pd(f);
+            let x = row.as_mut_ptr();
+            for (c, &yc) in y.iter().enumerate() {
+                if c >= i / 4 && c < pieces {
+                    // SAFETY: as above, for this row of length `rs`.
+                    unsafe {
+                        let at = x.add(4 * c);
+                        _mm256_storeu_pd(at, _mm256_fmadd_pd(fb, yc, _mm256_loadu_pd(at)));
+                    }
+                }
+            }
+            *bi = f.mul_add(bk, *bi);
         }
     }
 }
@@ -1503,6 +1769,117 @@ mod tests {
         }
     }
 
+    /// The symmetric elimination's AVX2 row updates give the portable updates' bits, for
+    /// sizes that are and are not multiples of 4 (and beyond the AVX2 kernel's 16 columns,
+    /// where both take the portable path), on symmetric positive definite matrices of which
+    /// only the upper triangle is given (the lower holds garbage that must not matter), and the
+    /// solution solves the full symmetric system: residual within 1e-13 of |A|·|x| as for the
+    /// LU above (the matrices are well conditioned: B·Bᵀ/r plus the identity).
+    #[test]
+    fn spd_solve_avx2_equals_portable_and_solves() {
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = move || (next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        for r in [1_usize, 2, 3, 4, 5, 8, 10, 13, 16, 17] {
+            let rs = r.next_multiple_of(4);
+            let bm: Vec<f64> = (0..r * r).map(|_| rnd()).collect();
+            let full = |i: usize, j: usize| {
+                let dot: f64 = (0..r).map(|l| bm[i * r + l] * bm[j * r + l]).sum();
+                dot / r as f64 + if i == j { 1.0 } else { 0.0 }
+            };
+            let mut a = vec![0.0; r * rs];
+            for i in 0..r {
+                for j in 0..r {
+                    a[i * rs + j] = if j >= i { full(i, j) } else { rnd() * 1e3 };
+                }
+            }
+            let b: Vec<f64> = (0..r).map(|_| rnd()).collect();
+            let (mut a1, mut b1) = (a.clone(), b.clone());
+            let (mut a2, mut b2) = (a.clone(), b.clone());
+            spd_solve_with(&mut a1, &mut b1, r, rs, false);
+            spd_solve_with(&mut a2, &mut b2, r, rs, true);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&b1), bits(&b2), "r = {r}");
+            for (i, &bi) in b.iter().enumerate() {
+                let ax: f64 = b1.iter().enumerate().map(|(j, x)| full(i, j) * x).sum();
+                let mag: f64 = b1
+                    .iter()
+                    .enumerate()
+                    .map(|(j, x)| (full(i, j) * x).abs())
+                    .sum();
+                assert!(
+                    (ax - bi).abs() <= 1e-13 * mag.max(bi.abs()),
+                    "r = {r}, row {i}: {ax} vs {bi}"
+                );
+            }
+        }
+    }
+
+    /// The symmetric positive definite form is built for a dynamic step with undamped
+    /// contacts, and not for a static solve (`a0 = 0`: a unit's rigid modes make `D` singular)
+    /// or for damped contacts; its tabulated inverses invert the principal blocks of `D`.
+    #[test]
+    fn spd_capacitance_applies_where_d_is_positive_definite() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
+        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
+        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
+        bridge.element_length_m = 1.0;
+        let track = inv.track("R2").unwrap();
+        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
+        let newmark = Newmark {
+            dt_s: 1e-3,
+            beta: 0.25,
+            gamma: 0.5,
+        };
+        let coaches = Consist::coaches(&inv.trains[0], &inv.vehicles);
+        let sys = CoupledSystem::new(&s, &coaches, newmark).unwrap();
+        let spd = sys.spd.as_ref().expect("dynamic, undamped contacts");
+        // D over a coach's four wheels, and the block of wheels 0, 2, 3 times its tabulated
+        // inverse is the identity.
+        let kappa: Vec<f64> = (0..4)
+            .map(|i| coaches.wheels[i].stiffness_n_per_m)
+            .collect();
+        let g = |i: usize, j: usize| {
+            sys.g_same[i]
+                .iter()
+                .find(|&&(l, _)| l == j)
+                .map(|&(_, g)| g)
+                .unwrap()
+        };
+        let d = |i: usize, j: usize| {
+            let delta = if i == j { kappa[i] } else { 0.0 };
+            delta - kappa[i] * g(i, j) * kappa[j]
+        };
+        let (m, table) = &spd.blocks[0];
+        assert_eq!(*m, 4);
+        let members = [0, 2, 3];
+        let mask = 0b1101;
+        let block = &table[mask * 16..mask * 16 + 16];
+        for &i in &members {
+            for &j in &members {
+                let prod: f64 = members.iter().map(|&l| d(i, l) * block[l * 4 + j]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((prod - want).abs() < 1e-9, "({i}, {j}): {prod}");
+            }
+            assert_eq!(block[i * 4 + 1], 0.0, "outside the subset");
+        }
+        // A static solve's coefficients (a0 = 0): none.
+        let zero = NewmarkCoefficients {
+            a0: 0.0,
+            a1: 0.0,
+            a2: 0.0,
+            a3: 0.0,
+            a4: 0.0,
+            a5: 0.0,
+        };
+        let stat = CoupledSystem::with_coefficients(&s, &coaches, newmark, zero).unwrap();
+        assert!(stat.spd.is_none());
+        // A damped contact (a sprung mass on its suspension): none.
+        let mut sprung = Consist::empty();
+        sprung.push_sprung_mass(0.0, 5_000.0, 1e6, 1e4);
+        let sys = CoupledSystem::new(&s, &sprung, newmark).unwrap();
+        assert!(sys.spd.is_none());
+    }
+
     /// The AVX2 coach rows must give `dot`'s bits, over values of many magnitudes, signed
     /// zeros and rows whose lane sums are all zero (the time-loop test cannot see this kernel
     /// either, see below).
@@ -1704,18 +2081,19 @@ mod tests {
         assert_eq!(format!("{full:?}"), format!("{lean:?}"));
     }
 
-    /// With undamped contacts (a coach's wheelsets) the capacitance's table part from half of
-    /// the symmetric `S` equals the general `h·R·N` over all pairs to rounding: the same run
-    /// both ways, over the R2 track with a class-6 profile at 80 m/s (so that the capacitance
-    /// is far from the identity and wheels enter and leave the beam), with contact stiffnesses
-    /// that differ between wheels. Tolerance, of each history's largest value: 1e-10 for
-    /// displacements and forces (measured 3e-13 and 1e-12) and 1e-9 for accelerations
-    /// (measured 4e-12 for the deck, 5e-11 for the carbodies, whose `a0·(q₊ − q)` carries the
-    /// rounding of `q` times `a0 = 4/dt²`).
-    /// Scaling the mirrored half by `κ_a` instead of `κ_k` moves the deck displacement by
-    /// 2e-3 of its peak.
+    /// With undamped contacts (a coach's wheelsets) both symmetric forms equal the general
+    /// capacitance `I + Zᵀ·A⁻¹·U` (table part `h·R·N` over all pairs, LU) to rounding: the
+    /// positive definite `D⁻¹ + S` ([`SpdCapacitance`], the default) and the general form with
+    /// the table part from half of the symmetric `S`. The same run three ways, over the R2
+    /// track with a class-6 profile at 80 m/s (so that the capacitance is far from the identity
+    /// and wheels enter and leave the beam), with contact stiffnesses that differ between
+    /// wheels. Tolerance, of each history's largest value: 1e-10 for displacements and forces
+    /// (measured 3e-13 and 1e-12) and 1e-9 for accelerations (measured 4e-12 for the deck,
+    /// 5e-11 for the carbodies, whose `a0·(q₊ − q)` carries the rounding of `q` times
+    /// `a0 = 4/dt²`). Scaling the mirrored half by `κ_a` instead of `κ_k`, or adding only the
+    /// diagonal of `D⁻¹`, moves the deck displacement by about 2e-3 of its peak.
     #[test]
-    fn symmetric_table_part_equals_the_general_one() {
+    fn symmetric_forms_equal_the_general_one() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
         let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
         let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
@@ -1747,6 +2125,9 @@ mod tests {
         };
         let profile = generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap();
         let profile = crate::simulate::windowed(&s, &profile);
+        assert!(sys.spd.is_some(), "a dynamic step with undamped contacts");
+        let spd = sys.run(80.0, &profile).unwrap();
+        sys.spd = None;
         let half = sys.run(80.0, &profile).unwrap();
         sys.undamped_contacts = false;
         let full = sys.run(80.0, &profile).unwrap();
@@ -1761,31 +2142,33 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(err <= tol * scale, "{what}: {err:e} of {scale:e}");
         };
-        close(
-            &half.midspan_displacement_m,
-            &full.midspan_displacement_m,
-            1e-10,
-            "deck displacement",
-        );
-        close(
-            &half.midspan_acceleration_m_per_s2,
-            &full.midspan_acceleration_m_per_s2,
-            1e-9,
-            "deck acceleration",
-        );
-        close(
-            &half.min_contact_force_n,
-            &full.min_contact_force_n,
-            1e-10,
-            "minimum contact forces",
-        );
-        for (h, f) in half.units.iter().zip(&full.units) {
+        for half in [&spd, &half] {
             close(
-                &h.carbody_centre_m_per_s2,
-                &f.carbody_centre_m_per_s2,
-                1e-9,
-                "carbody acceleration",
+                &half.midspan_displacement_m,
+                &full.midspan_displacement_m,
+                1e-10,
+                "deck displacement",
             );
+            close(
+                &half.midspan_acceleration_m_per_s2,
+                &full.midspan_acceleration_m_per_s2,
+                1e-9,
+                "deck acceleration",
+            );
+            close(
+                &half.min_contact_force_n,
+                &full.min_contact_force_n,
+                1e-10,
+                "minimum contact forces",
+            );
+            for (h, f) in half.units.iter().zip(&full.units) {
+                close(
+                    &h.carbody_centre_m_per_s2,
+                    &f.carbody_centre_m_per_s2,
+                    1e-9,
+                    "carbody acceleration",
+                );
+            }
         }
     }
 }
