@@ -83,12 +83,9 @@ pub struct CoupledSystem<'a> {
     psi: Vec<Vec<f64>>,
     /// Per wheel: for each wheel of the same unit (by index into `consist.wheels`), `G_wl`.
     g_same: Vec<Vec<(usize, f64)>>,
-    /// Every contact is undamped (a coach's wheel–rail springs, an undamped sprung mass), so
-    /// that `h_w = κ_w·N_w` and the capacitance's table part `h_a·R·N_k` is `κ_a·S_ak` with
-    /// `S_ak = N_a·R[e_a, e_k]·N_k` symmetric: [`CoupledSystem::woodbury`] computes half of it.
-    undamped_contacts: bool,
-    /// With undamped contacts in a dynamic step, the symmetric positive definite form of the
-    /// capacitance (see [`SpdCapacitance`]); `None` otherwise.
+    /// Where every contact is undamped (a coach's wheel–rail springs, an undamped sprung mass)
+    /// and the step is dynamic, the symmetric positive definite form of the capacitance (see
+    /// [`SpdCapacitance`]); `None` otherwise (the general form).
     spd: Option<SpdCapacitance>,
 }
 
@@ -352,8 +349,8 @@ struct OnBeam {
     /// The capacitance table rows' weights and `n` spread over a quad's lanes
     /// `(w w, w θ, θ w, θ θ)` ([`eta_row`]): per node `x` of the element, the row weights by
     /// the quad's row DOF (`[h₂ₓ, h₂ₓ, h₂ₓ₊₁, h₂ₓ₊₁]`) and `n` by its column DOF
-    /// (`[n₂ₓ, n₂ₓ₊₁, n₂ₓ, n₂ₓ₊₁]`). The row weights are `h`, or `n` where every contact is
-    /// undamped (the table then holds `S`, see [`CoupledSystem::woodbury`]).
+    /// (`[n₂ₓ, n₂ₓ₊₁, n₂ₓ, n₂ₓ₊₁]`). The row weights are `h`, or `n` in the symmetric form
+    /// (the table part is then `S`, see [`SpdCapacitance`]).
     h_rows: [[f64; 4]; 2],
     n_cols: [[f64; 4]; 2],
 }
@@ -481,7 +478,6 @@ impl<'a> CoupledSystem<'a> {
                 .collect(),
             psi: psi.iter().map(|p| p.as_slice().to_vec()).collect(),
             g_same,
-            undamped_contacts,
             spd,
         })
     }
@@ -900,7 +896,7 @@ impl<'a> CoupledSystem<'a> {
                 kappa,
                 beta,
                 h_rows: {
-                    let hw = if self.undamped_contacts { &nn } else { &h };
+                    let hw = if self.spd.is_some() { &nn } else { &h };
                     [0, 1].map(|x| [hw[2 * x], hw[2 * x], hw[2 * x + 1], hw[2 * x + 1]])
                 },
                 n_cols: [0, 1].map(|y| [nn[2 * y], nn[2 * y + 1], nn[2 * y], nn[2 * y + 1]]),
@@ -962,14 +958,12 @@ impl<'a> CoupledSystem<'a> {
     fn woodbury(&self, ws: &mut Workspace) {
         let r = ws.on.len();
         let nn = self.nn;
-        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements. Where
-        // every contact is undamped, `h_a = κ_a·N_a` and η_ak = κ_a·S_ak with
-        // S_ak = N_a·R[e_a, e_k]·N_k symmetric (R is): S's upper triangle is computed, then
-        // scaled into both triangles of η. Its rows,
-        // like the capacitance's, have the stride `rs`, a multiple of 4, zeros after column
-        // `r` (see `lu_solve_in_place`), so that the row updates below are whole 4-wide
-        // multiply–adds.
-        let sym = self.undamped_contacts;
+        // η_ak = h_a·R[e_a, e_k]·N_k, from the 4 × 4 table block of the two elements; in the
+        // symmetric form the upper triangle of S_ak = N_a·R[e_a, e_k]·N_k instead (R is
+        // symmetric). Its rows, like the capacitance's, have the stride `rs`, a multiple of 4,
+        // zeros after column `r` (see `lu_solve_in_place`), so that the row updates of the
+        // solves are whole 4-wide multiply–adds.
+        let sym = self.spd.is_some();
         let rs = r.next_multiple_of(4);
         ws.eta.clear();
         ws.eta.resize(r * rs, 0.0);
@@ -993,19 +987,6 @@ impl<'a> CoupledSystem<'a> {
         if let Some(spd) = &self.spd {
             self.spd_capacitance_solve(spd, ws, rs);
         } else {
-            if sym {
-                // η_ak = κ_a·S_ak in place for k ≥ a, and η_ka = κ_k·S_ak below the diagonal.
-                for (a, oa) in ws.on.iter().enumerate() {
-                    let (head, below) = ws.eta.split_at_mut((a + 1) * rs);
-                    let row = &mut head[a * rs + a..a * rs + r];
-                    row[0] *= oa.kappa;
-                    let col = below.iter_mut().skip(a).step_by(rs);
-                    for ((e, ok), d) in row[1..].iter_mut().zip(&ws.on[a + 1..]).zip(col) {
-                        *d = ok.kappa * *e;
-                        *e *= oa.kappa;
-                    }
-                }
-            }
             // Capacitance I + Zᵀ·A⁻¹·U and Zᵀy, with z_w = h_w − κ_w·Σ_l G_wl·h_l over the wheels
             // of the same unit that are on the beam.
             ws.py.clear();
@@ -2081,19 +2062,18 @@ mod tests {
         assert_eq!(format!("{full:?}"), format!("{lean:?}"));
     }
 
-    /// With undamped contacts (a coach's wheelsets) both symmetric forms equal the general
-    /// capacitance `I + Zᵀ·A⁻¹·U` (table part `h·R·N` over all pairs, LU) to rounding: the
-    /// positive definite `D⁻¹ + S` ([`SpdCapacitance`], the default) and the general form with
-    /// the table part from half of the symmetric `S`. The same run three ways, over the R2
-    /// track with a class-6 profile at 80 m/s (so that the capacitance is far from the identity
-    /// and wheels enter and leave the beam), with contact stiffnesses that differ between
-    /// wheels. Tolerance, of each history's largest value: 1e-10 for displacements and forces
-    /// (measured 3e-13 and 1e-12) and 1e-9 for accelerations (measured 4e-12 for the deck,
-    /// 5e-11 for the carbodies, whose `a0·(q₊ − q)` carries the rounding of `q` times
-    /// `a0 = 4/dt²`). Scaling the mirrored half by `κ_a` instead of `κ_k`, or adding only the
-    /// diagonal of `D⁻¹`, moves the deck displacement by about 2e-3 of its peak.
+    /// With undamped contacts (a coach's wheelsets) the symmetric positive definite form
+    /// `(D⁻¹ + S)·s = Nᵀy` ([`SpdCapacitance`], the default) equals the general capacitance
+    /// `I + Zᵀ·A⁻¹·U` (table part `h·R·N` over all pairs, LU) to rounding: the same run both
+    /// ways, over the R2 track with a class-6 profile at 80 m/s (so that the capacitance is far
+    /// from the identity and wheels enter and leave the beam), with contact stiffnesses that
+    /// differ between wheels. Tolerance, of each history's largest value: 1e-10 for
+    /// displacements and forces (measured 3e-13 and 9e-13) and 1e-9 for accelerations
+    /// (measured 4e-12 for the deck, 5e-11 for the carbodies, whose `a0·(q₊ − q)` carries the
+    /// rounding of `q` times `a0 = 4/dt²`). Adding only the diagonal of `D⁻¹` moves the deck
+    /// displacement by 2e-3 of its peak.
     #[test]
-    fn symmetric_forms_equal_the_general_one() {
+    fn symmetric_form_equals_the_general_one() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
         let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
         let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
@@ -2116,7 +2096,6 @@ mod tests {
             gamma: 0.5,
         };
         let mut sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
-        assert!(sys.undamped_contacts, "a coach's contacts are undamped");
         let (x0, x1) = s.running_beam().extent();
         let cfg = IrregularityConfig {
             fra_class: 6,
@@ -2128,8 +2107,6 @@ mod tests {
         assert!(sys.spd.is_some(), "a dynamic step with undamped contacts");
         let spd = sys.run(80.0, &profile).unwrap();
         sys.spd = None;
-        let half = sys.run(80.0, &profile).unwrap();
-        sys.undamped_contacts = false;
         let full = sys.run(80.0, &profile).unwrap();
         let close = |a: &[f64], b: &[f64], tol: f64, what: &str| {
             assert_eq!(a.len(), b.len());
@@ -2142,33 +2119,31 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(err <= tol * scale, "{what}: {err:e} of {scale:e}");
         };
-        for half in [&spd, &half] {
+        close(
+            &spd.midspan_displacement_m,
+            &full.midspan_displacement_m,
+            1e-10,
+            "deck displacement",
+        );
+        close(
+            &spd.midspan_acceleration_m_per_s2,
+            &full.midspan_acceleration_m_per_s2,
+            1e-9,
+            "deck acceleration",
+        );
+        close(
+            &spd.min_contact_force_n,
+            &full.min_contact_force_n,
+            1e-10,
+            "minimum contact forces",
+        );
+        for (h, f) in spd.units.iter().zip(&full.units) {
             close(
-                &half.midspan_displacement_m,
-                &full.midspan_displacement_m,
-                1e-10,
-                "deck displacement",
-            );
-            close(
-                &half.midspan_acceleration_m_per_s2,
-                &full.midspan_acceleration_m_per_s2,
+                &h.carbody_centre_m_per_s2,
+                &f.carbody_centre_m_per_s2,
                 1e-9,
-                "deck acceleration",
+                "carbody acceleration",
             );
-            close(
-                &half.min_contact_force_n,
-                &full.min_contact_force_n,
-                1e-10,
-                "minimum contact forces",
-            );
-            for (h, f) in half.units.iter().zip(&full.units) {
-                close(
-                    &h.carbody_centre_m_per_s2,
-                    &f.carbody_centre_m_per_s2,
-                    1e-9,
-                    "carbody acceleration",
-                );
-            }
         }
     }
 }
