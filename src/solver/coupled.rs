@@ -1099,115 +1099,12 @@ fn spd_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
     spd_solve_with(a, b, r, rs, true);
 }
 
-/// [`spd_solve_in_place`], its row updates through [`SpdElimination::rows_avx2`] where `avx2`
+/// [`spd_solve_in_place`], its row updates through [`Elimination::rows_avx2`] where `avx2`
 /// is set, the padded rows have at most 16 columns and the CPU has AVX2 (checked once here),
 /// else portable; the two give the same bits.
 #[inline(always)]
 fn spd_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
-    assert!(rs % 4 == 0 && rs >= r && a.len() == r * rs && b.len() == r);
-    #[cfg(target_arch = "x86_64")]
-    let avx2 = avx2 && rs <= 16 && crate::numeric::has_avx2_fma();
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = avx2;
-    for k in 0..r {
-        let (head, tail) = a.split_at_mut((k + 1) * rs);
-        let pivot_row = &head[k * rs..k * rs + rs];
-        let (bk, b_tail) = {
-            let (bh, bt) = b.split_at_mut(k + 1);
-            (bh[k], bt)
-        };
-        let step = SpdElimination {
-            k,
-            inv: 1.0 / pivot_row[k],
-            bk,
-        };
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: the CPU supports AVX2 and FMA (checked before the loop).
-            unsafe { step.rows_avx2(pivot_row, tail, b_tail, rs) };
-        } else {
-            step.rows(pivot_row, tail, b_tail, rs);
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        step.rows(pivot_row, tail, b_tail, rs);
-        head[k * rs + k] = step.inv;
-    }
-    for k in (0..r).rev() {
-        let row = &a[k * rs + k + 1..k * rs + r];
-        let mut s = b[k];
-        for (&akj, &bj) in row.iter().zip(&b[k + 1..]).rev() {
-            s = (-akj).mul_add(bj, s);
-        }
-        b[k] = s * a[k * rs + k];
-    }
-}
-
-/// One elimination step `k` of [`spd_solve_in_place`]: every row `i > k` gets
-/// `row −= (A_ki/pivot)·pivot_row` from the multiple of 4 at or before column `i` on, and its
-/// right-hand side the same, each update one fused multiply–add `f·y + x`,
-/// `f = −(A_ki·inv)` with `A_ki` read from the pivot row (the lower triangle is not kept).
-#[derive(Clone, Copy)]
-struct SpdElimination {
-    k: usize,
-    inv: f64,
-    bk: f64,
-}
-
-impl SpdElimination {
-    #[inline(always)]
-    fn rows(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
-        let Self { k, inv, bk } = *self;
-        for ((i, row), bi) in (k + 1..).zip(tail.chunks_exact_mut(rs)).zip(b_tail) {
-            let f = -(pivot_row[i] * inv);
-            let from = i / 4 * 4;
-            for (x, y) in row[from..]
-                .chunks_exact_mut(4)
-                .zip(pivot_row[from..].chunks_exact(4))
-            {
-                for l in 0..4 {
-                    x[l] = f.mul_add(y[l], x[l]);
-                }
-            }
-            *bi = f.mul_add(bk, *bi);
-        }
-    }
-
-    /// [`SpdElimination::rows`] with the pivot row's (at most four) 4-wide pieces held in
-    /// registers for all the rows below: the same multiply–adds, so the same bits (LLVM
-    /// compiled the portable loop's pieces into scalar multiply–adds).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn rows_avx2(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
-        use std::arch::x86_64::{
-            _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
-        };
-        let Self { k, inv, bk } = *self;
-        let pieces = rs / 4;
-        assert!(pivot_row.len() == rs && rs % 4 == 0 && pieces <= 4 && k < rs);
-        let mut y = [_mm256_setzero_pd(); 4];
-        for (c, yc) in y.iter_mut().enumerate().take(pieces) {
-            // SAFETY: `4·c + 4 <= rs`, the row's length (asserted).
-            *yc = unsafe { _mm256_loadu_pd(pivot_row.as_ptr().add(4 * c)) };
-        }
-        for ((i, row), bi) in (k + 1..).zip(tail.chunks_exact_mut(rs)).zip(b_tail) {
-            let f = -(pivot_row[i] * inv);
-            let fb = _mm256_set1_pd(f);
-            let x = row.as_mut_ptr();
-            for (c, &yc) in y.iter().enumerate() {
-                if c >= i / 4 && c < pieces {
-                    // SAFETY: as above, for this row of length `rs`.
-                    unsafe {
-                        let at = x.add(4 * c);
-                        _mm256_storeu_pd(at, _mm256_fmadd_pd(fb, yc, _mm256_loadu_pd(at)));
-                    }
-                }
-            }
-            *bi = f.mul_add(bk, *bi);
-        }
-    }
+    gauss_solve_with(a, b, r, rs, avx2, true);
 }
 
 /// One row of the capacitance's table part: `out[k] = h·R[e_a, e_k]·N_k` for every wheel `k`
@@ -1569,35 +1466,59 @@ fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
 /// set and the CPU has it (checked once here), else portable; the two give the same bits.
 #[inline(always)]
 fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
+    gauss_solve_with(a, b, r, rs, avx2, false);
+}
+
+/// Gaussian elimination and back-substitution for [`lu_solve_with`] (partial pivoting) and,
+/// with `symmetric`, [`spd_solve_with`] (no pivoting, the upper triangle only).
+#[inline(always)]
+fn gauss_solve_with(
+    a: &mut [f64],
+    b: &mut [f64],
+    r: usize,
+    rs: usize,
+    avx2: bool,
+    symmetric: bool,
+) {
     #[cfg(target_arch = "x86_64")]
     let avx2 = avx2 && crate::numeric::has_avx2_fma();
     #[cfg(not(target_arch = "x86_64"))]
     let _ = avx2;
     assert!(rs % 4 == 0 && rs >= r && a.len() == r * rs && b.len() == r);
     for k in 0..r {
-        let mut p = k;
-        let mut best = a[k * rs + k].abs();
-        for i in k + 1..r {
-            let v = a[i * rs + k].abs();
-            if v > best {
-                best = v;
-                p = i;
+        if !symmetric {
+            let mut p = k;
+            let mut best = a[k * rs + k].abs();
+            for i in k + 1..r {
+                let v = a[i * rs + k].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if p != k {
+                let (top, bottom) = a.split_at_mut(p * rs);
+                top[k * rs..k * rs + rs].swap_with_slice(&mut bottom[..rs]);
+                b.swap(k, p);
             }
         }
-        if p != k {
-            let (top, bottom) = a.split_at_mut(p * rs);
-            top[k * rs..k * rs + rs].swap_with_slice(&mut bottom[..rs]);
-            b.swap(k, p);
-        }
         let (head, tail) = a.split_at_mut((k + 1) * rs);
-        let from = (k + 1) / 4 * 4;
+        // The symmetric rows start at their own diagonal's multiple of 4 (see `Elimination`):
+        // the pivot row is taken whole.
+        let from = if symmetric { 0 } else { (k + 1) / 4 * 4 };
         let pivot_row = &head[k * rs..k * rs + rs];
         let (bk, b_tail) = {
             let (bh, bt) = b.split_at_mut(k + 1);
             (bh[k], bt)
         };
         let inv = 1.0 / pivot_row[k];
-        let step = Elimination { k, from, inv, bk };
+        let step = Elimination {
+            k,
+            from,
+            inv,
+            bk,
+            symmetric,
+        };
         #[cfg(target_arch = "x86_64")]
         if avx2 && rs - from <= 16 {
             // SAFETY: the CPU supports AVX2 and FMA (checked before the loop).
@@ -1625,37 +1546,52 @@ fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) 
     }
 }
 
-/// One elimination step `k` of [`lu_solve_in_place`]: every row below the pivot row gets
-/// `row −= (row[k]/pivot)·pivot_row` from column `from` (a multiple of 4) on, and its
-/// right-hand side the same, each update one fused multiply–add `f·y + x`, `f = −(row[k]·inv)`.
+/// One elimination step `k` of [`gauss_solve_with`]: every row below the pivot row gets
+/// `row −= (A_ik/pivot)·pivot_row` and its right-hand side the same, each update one fused
+/// multiply–add `f·y + x`, `f = −(A_ik·inv)`. For the LU the rows run from column `from` (a
+/// multiple of 4) on and `A_ik = row[k]`; for the symmetric elimination (`symmetric`,
+/// `from = 0`) row `i` runs from the multiple of 4 at or before its own diagonal and
+/// `A_ik = A_ki` is read from the pivot row (the lower triangle is not kept).
 struct Elimination {
     k: usize,
     from: usize,
     inv: f64,
     bk: f64,
+    symmetric: bool,
 }
 
 impl Elimination {
+    /// Row `i`'s multiplier and first column.
+    #[inline(always)]
+    fn row_start(&self, i: usize, row: &[f64], pivot_row: &[f64]) -> (f64, usize) {
+        if self.symmetric {
+            (-(pivot_row[i] * self.inv), i / 4 * 4)
+        } else {
+            (-(row[self.k] * self.inv), self.from)
+        }
+    }
+
     #[inline(always)]
     fn rows(&self, pivot_row: &[f64], tail: &mut [f64], b_tail: &mut [f64], rs: usize) {
-        let Self { k, from, inv, bk } = *self;
-        for (row, bi) in tail.chunks_exact_mut(rs).zip(b_tail.iter_mut()) {
-            let f = -(row[k] * inv);
-            for (x, y) in row[from..]
+        let rows = tail.chunks_exact_mut(rs).zip(b_tail.iter_mut());
+        for (i, (row, bi)) in (self.k + 1..).zip(rows) {
+            let (f, start) = self.row_start(i, row, pivot_row);
+            for (x, y) in row[start..]
                 .chunks_exact_mut(4)
-                .zip(pivot_row[from..].chunks_exact(4))
+                .zip(pivot_row[start..].chunks_exact(4))
             {
                 for l in 0..4 {
                     x[l] = f.mul_add(y[l], x[l]);
                 }
             }
-            *bi = f.mul_add(bk, *bi);
+            *bi = f.mul_add(self.bk, *bi);
         }
     }
 
-    /// [`Elimination::rows`] with the pivot row's (at most four) 4-wide pieces held in
-    /// registers for all the rows below: the same multiply–adds, so the same bits (LLVM
-    /// reloaded the pivot row for every row, through a loop of zipped chunks).
+    /// [`Elimination::rows`] with the pivot row's (at most four) 4-wide pieces from `from` on
+    /// held in registers for all the rows below: the same multiply–adds, so the same bits
+    /// (LLVM reloaded the pivot row for every row, through a loop of zipped chunks, and
+    /// compiled the symmetric rows' pieces into scalar multiply–adds).
     ///
     /// # Safety
     /// The CPU must support AVX2 and FMA.
@@ -1665,7 +1601,7 @@ impl Elimination {
         use std::arch::x86_64::{
             _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
         };
-        let Self { k, from, inv, bk } = *self;
+        let Self { k, from, bk, .. } = *self;
         let pieces = (rs - from) / 4;
         assert!(pivot_row.len() == rs && (rs - from) % 4 == 0 && pieces <= 4 && k < rs);
         let mut y = [_mm256_setzero_pd(); 4];
@@ -1673,12 +1609,14 @@ impl Elimination {
             // SAFETY: `from + 4·c + 4 <= rs`, the row's length (asserted).
             *yc = unsafe { _mm256_loadu_pd(pivot_row.as_ptr().add(from + 4 * c)) };
         }
-        for (row, bi) in tail.chunks_exact_mut(rs).zip(b_tail.iter_mut()) {
-            let f = -(row[k] * inv);
+        let rows = tail.chunks_exact_mut(rs).zip(b_tail.iter_mut());
+        for (i, (row, bi)) in (k + 1..).zip(rows) {
+            let (f, start) = self.row_start(i, row, pivot_row);
+            let first = (start - from) / 4;
             let fb = _mm256_set1_pd(f);
             let x = row.as_mut_ptr();
             for (c, &yc) in y.iter().enumerate() {
-                if c < pieces {
+                if c >= first && c < pieces {
                     // SAFETY: as above, for this row of length `rs`.
                     unsafe {
                         let at = x.add(from + 4 * c);
