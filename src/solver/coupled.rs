@@ -351,7 +351,7 @@ struct OnBeam {
     /// the quad's row DOF (`[h₂ₓ, h₂ₓ, h₂ₓ₊₁, h₂ₓ₊₁]`) and `n` by its column DOF
     /// (`[n₂ₓ, n₂ₓ₊₁, n₂ₓ, n₂ₓ₊₁]`). The row weights are `h`, or `n` in the symmetric form
     /// (the table part is then `S`, see [`SpdCapacitance`]).
-    h_rows: [[f64; 4]; 2],
+    row_weights: [[f64; 4]; 2],
     n_cols: [[f64; 4]; 2],
 }
 
@@ -498,14 +498,7 @@ impl<'a> CoupledSystem<'a> {
         consist: &'a Consist,
         front_x_m: f64,
     ) -> Result<StaticState> {
-        let zero = NewmarkCoefficients {
-            a0: 0.0,
-            a1: 0.0,
-            a2: 0.0,
-            a3: 0.0,
-            a4: 0.0,
-            a5: 0.0,
-        };
+        let zero = NewmarkCoefficients::STATIC;
         let nm = Newmark {
             dt_s: 1.0,
             beta: 0.25,
@@ -895,7 +888,7 @@ impl<'a> CoupledSystem<'a> {
                 h,
                 kappa,
                 beta,
-                h_rows: {
+                row_weights: {
                     let hw = if self.spd.is_some() { &nn } else { &h };
                     [0, 1].map(|x| [hw[2 * x], hw[2 * x], hw[2 * x + 1], hw[2 * x + 1]])
                 },
@@ -924,8 +917,8 @@ impl<'a> CoupledSystem<'a> {
         if !ws.on.is_empty() {
             self.woodbury(ws);
         }
-        // q₊ = q0 + Σ_l ψ_l·(p_l·u₊); `p_l·u₊` kept in `py` (its `h·y` is used up) for the
-        // contact forces.
+        // q₊ = q0 + Σ_l ψ_l·(p_l·u₊); `p_l·u₊` kept in `py` (the general form's `h·y` is used
+        // up) for the contact forces.
         ws.py.clear();
         for ob in &ws.on {
             let w = &consist.wheels[ob.wheel];
@@ -979,10 +972,10 @@ impl<'a> CoupledSystem<'a> {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (checked above).
-                unsafe { eta_row_avx2(rows, &oa.h_rows, cols, out) };
+                unsafe { eta_row_avx2(rows, &oa.row_weights, cols, out) };
                 continue;
             }
-            eta_row(rows, &oa.h_rows, cols, out);
+            eta_row(rows, &oa.row_weights, cols, out);
         }
         if let Some(spd) = &self.spd {
             self.spd_capacitance_solve(spd, ws, rs);
@@ -1046,9 +1039,7 @@ impl<'a> CoupledSystem<'a> {
             *c = 0.0;
         }
     }
-}
 
-impl CoupledSystem<'_> {
     /// `s` of the Woodbury correction into `ws.zy` by [`SpdCapacitance`]: `ws.eta` holds the
     /// upper triangle of `S` on entry and `D⁻¹ + S` (eliminated) on return.
     #[inline(always)]
@@ -1096,20 +1087,12 @@ impl CoupledSystem<'_> {
 /// column `i` is never read. Each multiply–add rounds once (`f64::mul_add`).
 #[inline(always)]
 fn spd_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
-    spd_solve_with(a, b, r, rs, true);
-}
-
-/// [`spd_solve_in_place`], its row updates through [`Elimination::rows_avx2`] where `avx2`
-/// is set, the padded rows have at most 16 columns and the CPU has AVX2 (checked once here),
-/// else portable; the two give the same bits.
-#[inline(always)]
-fn spd_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
-    gauss_solve_with(a, b, r, rs, avx2, true);
+    gauss_solve_with(a, b, r, rs, true, true);
 }
 
 /// One row of the capacitance's table part: `out[k] = h·R[e_a, e_k]·N_k` for every wheel `k`
 /// on the beam, from the two quad rows `rows` of wheel `a`'s element nodes and its spread row
-/// `hr` (see [`OnBeam::h_rows`]). Per wheel `k` and lane, over the element block's four quads
+/// `hr` (see [`OnBeam::row_weights`]). Per wheel `k` and lane, over the element block's four quads
 /// `Q_xy` (node `x` of `a`'s element, node `y` of `k`'s):
 /// `u_y = Q_1y·hr_1 + Q_0y·hr_0`, `t = u_1·nc_1 + u_0·nc_0` (`nc = n_cols` of `k`), and
 /// `out[k] = (t_0 + t_1) + (t_2 + t_3)`.
@@ -1199,7 +1182,7 @@ unsafe fn eta_row_avx2(rows: [&[Quad]; 2], hr: &[[f64; 4]; 2], on: &[OnBeam], ou
 }
 
 /// `put(i, row_i · x)` for the rows of the row-major `n × n` matrix `m`, `n = x.len()`. A
-/// coach's rows ([`COACH_DOFS`]) go through [`coach_rows_avx2`] where the CPU has AVX2 (LLVM
+/// coach's rows ([`COACH_DOFS`]) go through [`coacrow_weights_avx2`] where the CPU has AVX2 (LLVM
 /// compiled their unrolled [`dot`]s into scalar operations), else through a copy with the
 /// length known at compile time, so that [`dot`] unrolls completely; the operations, and so
 /// the bits, are the same every way.
@@ -1211,7 +1194,7 @@ fn rows_dot(m: &[f64], x: &[f64], mut put: impl FnMut(usize, f64)) {
             let m: &[f64; COACH_DOFS * COACH_DOFS] = m.try_into().expect("a coach's matrix");
             let mut out = [0.0; COACH_DOFS];
             // SAFETY: the CPU supports AVX2 and FMA (checked on the line above).
-            unsafe { coach_rows_avx2(m, x, &mut out) };
+            unsafe { coacrow_weights_avx2(m, x, &mut out) };
             for (i, &d) in out.iter().enumerate() {
                 put(i, d);
             }
@@ -1233,13 +1216,13 @@ fn rows_dot(m: &[f64], x: &[f64], mut put: impl FnMut(usize, f64)) {
 /// lanes starting at −0.0) in one register, the two tail terms in its low half, and four rows
 /// reduced side by side as `(s0 + s2) + (s1 + s3)` (lane halves added, then `hadd`): the
 /// operations of [`dot`] in its order, so the same bits
-/// (`avx2_coach_rows_equal_portable_bit_for_bit`).
+/// (`avx2_coacrow_weights_equal_portable_bit_for_bit`).
 ///
 /// # Safety
 /// The CPU must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn coach_rows_avx2(
+unsafe fn coacrow_weights_avx2(
     m: &[f64; COACH_DOFS * COACH_DOFS],
     x: &[f64; COACH_DOFS],
     out: &mut [f64; COACH_DOFS],
@@ -1386,7 +1369,7 @@ struct Workspace {
     eta: Vec<f64>,
     cap: Vec<f64>,
     zy: Vec<f64>,
-    /// Per wheel on the beam, `h·y` for the capacitance, then `h·u₊` for `q₊` and the
+    /// Per wheel on the beam, `h·y` for the general capacitance, then `h·u₊` for `q₊` and the
     /// contact force.
     py: Vec<f64>,
 }
@@ -1459,18 +1442,14 @@ impl Probe {
 /// update of columns `k + 1 … r − 1` alone, bit for bit.
 #[inline(always)]
 fn lu_solve_in_place(a: &mut [f64], b: &mut [f64], r: usize, rs: usize) {
-    lu_solve_with(a, b, r, rs, true);
+    gauss_solve_with(a, b, r, rs, true, false);
 }
 
-/// [`lu_solve_in_place`], its row updates through [`Elimination::rows_avx2`] where `avx2` is
-/// set and the CPU has it (checked once here), else portable; the two give the same bits.
-#[inline(always)]
-fn lu_solve_with(a: &mut [f64], b: &mut [f64], r: usize, rs: usize, avx2: bool) {
-    gauss_solve_with(a, b, r, rs, avx2, false);
-}
-
-/// Gaussian elimination and back-substitution for [`lu_solve_with`] (partial pivoting) and,
-/// with `symmetric`, [`spd_solve_with`] (no pivoting, the upper triangle only).
+/// Gaussian elimination and back-substitution for [`lu_solve_in_place`] (partial pivoting)
+/// and, with `symmetric`, [`spd_solve_in_place`] (no pivoting, the upper triangle only). The
+/// row updates go through [`Elimination::rows_avx2`] where `avx2` is set, the updated rows
+/// have at most 16 columns and the CPU has AVX2 (checked once here), else portable; the two
+/// give the same bits.
 #[inline(always)]
 fn gauss_solve_with(
     a: &mut [f64],
@@ -1644,6 +1623,57 @@ mod tests {
         }
     }
 
+    /// The seed inventory and its 19.4 m span at 1 m elements on track R2 (with its
+    /// approaches), the structure of the time-loop tests below.
+    fn seed_19m_on_r2() -> (crate::model::Inventory, Structure) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
+        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
+        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
+        bridge.element_length_m = 1.0;
+        let track = inv.track("R2").unwrap();
+        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
+        (inv, s)
+    }
+
+    /// A class-6 FRA profile (seed 7) over the running beam of `s` and a metre beyond.
+    fn class6_profile(s: &Structure) -> crate::signal::profile::Profile {
+        let (x0, x1) = s.running_beam().extent();
+        let cfg = IrregularityConfig {
+            fra_class: 6,
+            seed: 7,
+            ..IrregularityConfig::default()
+        };
+        generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap()
+    }
+
+    /// Average acceleration at dt = 1 ms, the shipped default.
+    const NEWMARK_1MS: Newmark = Newmark {
+        dt_s: 1e-3,
+        beta: 0.25,
+        gamma: 0.5,
+    };
+
+    /// `a·x = b` by [`gauss_solve_with`] with portable and with AVX2 row updates: asserts
+    /// that both give the same bits, in the solution and in the eliminated matrix, and returns
+    /// the solution.
+    fn solve_both_ways(
+        a: &[f64],
+        b: &[f64],
+        r: usize,
+        rs: usize,
+        symmetric: bool,
+        what: &str,
+    ) -> Vec<f64> {
+        let (mut a1, mut b1) = (a.to_vec(), b.to_vec());
+        let (mut a2, mut b2) = (a.to_vec(), b.to_vec());
+        gauss_solve_with(&mut a1, &mut b1, r, rs, false, symmetric);
+        gauss_solve_with(&mut a2, &mut b2, r, rs, true, symmetric);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&b1), bits(&b2), "{what}");
+        assert_eq!(bits(&a1), bits(&a2), "{what}");
+        b1
+    }
+
     /// The LU's AVX2 row updates give the portable updates' bits, with and without row
     /// swaps, for sizes that are and are not multiples of 4, and the solution solves the
     /// system.
@@ -1664,13 +1694,8 @@ mod tests {
                     }
                 }
                 let b: Vec<f64> = (0..r).map(|_| rnd()).collect();
-                let (mut a1, mut b1) = (a.clone(), b.clone());
-                let (mut a2, mut b2) = (a.clone(), b.clone());
-                lu_solve_with(&mut a1, &mut b1, r, rs, false);
-                lu_solve_with(&mut a2, &mut b2, r, rs, true);
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&b1), bits(&b2), "r = {r}, dominant = {dominant}");
-                assert_eq!(bits(&a1), bits(&a2), "r = {r}, dominant = {dominant}");
+                let what = format!("r = {r}, dominant = {dominant}");
+                let b1 = solve_both_ways(&a, &b, r, rs, false, &what);
                 // And it solves the system: a backward-stable solve leaves a residual of a
                 // few units in the last place of |A|·|x| (r ≤ 16 terms a row; 1e-13 holds
                 // it with a margin of ten or more).
@@ -1712,12 +1737,7 @@ mod tests {
                 }
             }
             let b: Vec<f64> = (0..r).map(|_| rnd()).collect();
-            let (mut a1, mut b1) = (a.clone(), b.clone());
-            let (mut a2, mut b2) = (a.clone(), b.clone());
-            spd_solve_with(&mut a1, &mut b1, r, rs, false);
-            spd_solve_with(&mut a2, &mut b2, r, rs, true);
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&b1), bits(&b2), "r = {r}");
+            let b1 = solve_both_ways(&a, &b, r, rs, true, &format!("r = {r}"));
             for (i, &bi) in b.iter().enumerate() {
                 let ax: f64 = b1.iter().enumerate().map(|(j, x)| full(i, j) * x).sum();
                 let mag: f64 = b1
@@ -1738,17 +1758,8 @@ mod tests {
     /// or for damped contacts; its tabulated inverses invert the principal blocks of `D`.
     #[test]
     fn spd_capacitance_applies_where_d_is_positive_definite() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
-        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
-        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
-        bridge.element_length_m = 1.0;
-        let track = inv.track("R2").unwrap();
-        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
-        let newmark = Newmark {
-            dt_s: 1e-3,
-            beta: 0.25,
-            gamma: 0.5,
-        };
+        let (inv, s) = seed_19m_on_r2();
+        let newmark = NEWMARK_1MS;
         let coaches = Consist::coaches(&inv.trains[0], &inv.vehicles);
         let sys = CoupledSystem::new(&s, &coaches, newmark).unwrap();
         let spd = sys.spd.as_ref().expect("dynamic, undamped contacts");
@@ -1782,14 +1793,7 @@ mod tests {
             assert_eq!(block[i * 4 + 1], 0.0, "outside the subset");
         }
         // A static solve's coefficients (a0 = 0): none.
-        let zero = NewmarkCoefficients {
-            a0: 0.0,
-            a1: 0.0,
-            a2: 0.0,
-            a3: 0.0,
-            a4: 0.0,
-            a5: 0.0,
-        };
+        let zero = NewmarkCoefficients::STATIC;
         let stat = CoupledSystem::with_coefficients(&s, &coaches, newmark, zero).unwrap();
         assert!(stat.spd.is_none());
         // A damped contact (a sprung mass on its suspension): none.
@@ -1803,7 +1807,7 @@ mod tests {
     /// zeros and rows whose lane sums are all zero (the time-loop test cannot see this kernel
     /// either, see below).
     #[test]
-    fn avx2_coach_rows_equal_portable_bit_for_bit() {
+    fn avx2_coacrow_weights_equal_portable_bit_for_bit() {
         if !crate::numeric::has_avx2_fma() {
             return;
         }
@@ -1826,7 +1830,7 @@ mod tests {
             }
             let mut avx = [0.0; COACH_DOFS];
             // SAFETY: AVX2 and FMA checked above.
-            unsafe { coach_rows_avx2(&m, &x, &mut avx) };
+            unsafe { coacrow_weights_avx2(&m, &x, &mut avx) };
             for (i, row) in m.chunks_exact(COACH_DOFS).enumerate() {
                 let portable = dot(row, &x);
                 assert_eq!(avx[i].to_bits(), portable.to_bits(), "case {case} row {i}");
@@ -1863,7 +1867,7 @@ mod tests {
                 h,
                 kappa: 0.0,
                 beta: 0.0,
-                h_rows: [0, 1].map(|x| [h[2 * x], h[2 * x], h[2 * x + 1], h[2 * x + 1]]),
+                row_weights: [0, 1].map(|x| [h[2 * x], h[2 * x], h[2 * x + 1], h[2 * x + 1]]),
                 n_cols: [0, 1].map(|y| [n[2 * y], n[2 * y + 1], n[2 * y], n[2 * y + 1]]),
             }
         };
@@ -1873,8 +1877,8 @@ mod tests {
                 let rows = [0, 1].map(|x| &table[(a.node + x) * nn..(a.node + x + 1) * nn]);
                 let (mut fast, mut portable) = (vec![0.0; count], vec![0.0; count]);
                 // SAFETY: AVX2 support was checked above.
-                unsafe { eta_row_avx2(rows, &a.h_rows, &on, &mut fast) };
-                eta_row(rows, &a.h_rows, &on, &mut portable);
+                unsafe { eta_row_avx2(rows, &a.row_weights, &on, &mut fast) };
+                eta_row(rows, &a.row_weights, &on, &mut portable);
                 let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&fast), bits(&portable), "{count} wheels");
                 // And the value is h·R·N over the 4 × 4 block.
@@ -1953,26 +1957,11 @@ mod tests {
         if !crate::numeric::has_avx2_fma() {
             return;
         }
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
-        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
-        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
-        bridge.element_length_m = 1.0;
-        let track = inv.track("R2").unwrap();
-        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
+        let (inv, s) = seed_19m_on_r2();
         let consist = Consist::coaches(&inv.trains[0], &inv.vehicles);
-        let newmark = Newmark {
-            dt_s: 1e-3,
-            beta: 0.25,
-            gamma: 0.5,
-        };
+        let newmark = NEWMARK_1MS;
         let sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
-        let (x0, x1) = s.running_beam().extent();
-        let cfg = IrregularityConfig {
-            fra_class: 6,
-            seed: 7,
-            ..IrregularityConfig::default()
-        };
-        let profile = generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap();
+        let profile = class6_profile(&s);
         let profile = crate::simulate::windowed(&s, &profile);
         let portable = sys.run_portable(80.0, &profile, Histories::All).unwrap();
         // SAFETY: AVX2 support was checked above.
@@ -2012,15 +2001,11 @@ mod tests {
     /// displacement by 2e-3 of its peak.
     #[test]
     fn symmetric_form_equals_the_general_one() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bridges/indian-railways.toml");
-        let inv = crate::model::inventory::load(std::path::Path::new(path)).unwrap();
-        let mut bridge = inv.bridge("IR-19.4").unwrap().clone();
-        bridge.element_length_m = 1.0;
-        let track = inv.track("R2").unwrap();
-        let s = Structure::with_track(&bridge, track, inv.analysis.approach_length_m).unwrap();
+        let (inv, s) = seed_19m_on_r2();
         let mut consist = Consist::coaches(&inv.trains[0], &inv.vehicles);
         // Contact stiffnesses that differ from wheel to wheel (by up to 30 %, the wheelsets'
-        // stiffness entries with them), so that κ_a·S_ak and κ_k·S_ak differ.
+        // stiffness entries with them), so that a κ of one wheel taken for another's (in `D`
+        // or in the table part) would show.
         for (i, w) in consist.wheels.iter_mut().enumerate() {
             let unit = &mut consist.units[w.unit];
             let extra = 0.1 * (i % 4) as f64 * w.stiffness_n_per_m;
@@ -2028,19 +2013,9 @@ mod tests {
             unit.stiffness[(d, d)] += extra;
             w.stiffness_n_per_m += extra;
         }
-        let newmark = Newmark {
-            dt_s: 1e-3,
-            beta: 0.25,
-            gamma: 0.5,
-        };
+        let newmark = NEWMARK_1MS;
         let mut sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
-        let (x0, x1) = s.running_beam().extent();
-        let cfg = IrregularityConfig {
-            fra_class: 6,
-            seed: 7,
-            ..IrregularityConfig::default()
-        };
-        let profile = generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap();
+        let profile = class6_profile(&s);
         let profile = crate::simulate::windowed(&s, &profile);
         assert!(sys.spd.is_some(), "a dynamic step with undamped contacts");
         let spd = sys.run(80.0, &profile).unwrap();

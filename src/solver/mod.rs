@@ -93,6 +93,18 @@ pub struct NewmarkCoefficients {
     pub a5: f64,
 }
 
+impl NewmarkCoefficients {
+    /// All zeros: a static solve's (no inertia or damping terms in the step's matrices).
+    pub(crate) const STATIC: Self = Self {
+        a0: 0.0,
+        a1: 0.0,
+        a2: 0.0,
+        a3: 0.0,
+        a4: 0.0,
+        a5: 0.0,
+    };
+}
+
 /// Counters of a time-domain run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Stats {
