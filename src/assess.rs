@@ -105,6 +105,8 @@ pub struct RunResult {
     pub speed_m_per_s: f64,
     /// Irregularity seed (`None`: smooth rail).
     pub seed: Option<u64>,
+    /// The time step of the run, s (the time-step rule, `docs/model.md` §8).
+    pub dt_s: f64,
     /// "ok", "contact_lost", "diverged" (the integration blew up) or "failed" (another error,
     /// e.g. a metric that could not be computed).
     pub status: String,
@@ -122,6 +124,13 @@ pub struct RunResult {
     pub contact_loss_time_s: Option<f64>,
     /// Axle (from 0) of the first contact loss.
     pub contact_loss_axle: Option<usize>,
+    /// Where that axle was, m from the entry bearing.
+    #[serde(default)]
+    pub contact_loss_x_m: Option<f64>,
+    /// Whether a wheel lost contact on the bridge or its transitions (a failure of the bridge;
+    /// a loss elsewhere is a finding about the plain track).
+    #[serde(default)]
+    pub contact_lost_on_bridge: bool,
     /// Derived metrics.
     pub metrics: Option<RunMetrics>,
 }
@@ -282,6 +291,46 @@ pub struct ScreeningNote {
     pub meaning: String,
 }
 
+/// The solution check of one governing number (issue 24): the case re-run, every seed, with
+/// half the time step and with half the element length.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolutionCheck {
+    /// `governing` (the bridge's governing case) or `proposed` (the worst case up to margin ×
+    /// the proposed speed).
+    pub case: String,
+    /// Speed of the case, m/s.
+    pub speed_m_per_s: f64,
+    /// Track class of the case.
+    pub track: String,
+    /// The quantity checked (for a lost contact, the wheel-unloading ratio).
+    pub quantity: Quantity,
+    /// Time step of the assessed runs, s.
+    pub dt_s: f64,
+    /// Element length of the assessed bridge, m.
+    pub element_length_m: f64,
+    /// The characteristic value over seeds as assessed.
+    pub base: f64,
+    /// The same with dt/2 (`None`: no credible run).
+    pub half_dt: Option<f64>,
+    /// The same with h/2.
+    pub half_h: Option<f64>,
+    /// (half_dt − base)/base.
+    pub relative_change_dt: Option<f64>,
+    /// (half_h − base)/base.
+    pub relative_change_h: Option<f64>,
+    /// The tolerance on both changes (`[assessment] solution_check_tolerance`).
+    pub tolerance: f64,
+    /// Both changes within the tolerance.
+    pub converged: bool,
+    /// `base`, or the refinement that moved the value most when not converged: `half_dt`,
+    /// `half_h` (that value then replaces the assessed one at this speed and track).
+    pub used: String,
+    /// The value used.
+    pub used_value: f64,
+    /// The refined runs (dt/2 first, then h/2; seeds in order), for `verify`.
+    pub runs: Vec<RunResult>,
+}
+
 /// Who governs a bridge and what the inventory asks of it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Jurisdiction {
@@ -356,6 +405,9 @@ pub struct BridgeResult {
     pub side_by_side: Vec<SideDecision>,
     /// Screening rules of the governing sets at the proposed speed.
     pub screening: Vec<ScreeningNote>,
+    /// The solution check of the governing and proposed-speed cases (empty when
+    /// `[assessment] solution_check = false` or nothing numerical governs).
+    pub solution_check: Vec<SolutionCheck>,
 }
 
 /// Sweep settings as run.
@@ -443,14 +495,15 @@ impl AssessResults {
             w,
             "track,speed_m_per_s,speed_kmh,seed,status,max_midspan_displacement_m,impact_factor,\
              max_deck_acceleration_m_per_s2,deck_acceleration_filtered_m_per_s2,max_carbody_acceleration_m_per_s2,\
-             sperling_wz,iso2631_wk_level_db,gb10070_vlz_db,fta_max_vdb,min_contact_force_n"
+             sperling_wz,iso2631_wk_level_db,gb10070_vlz_db,fta_max_vdb,min_contact_force_n,\
+             max_deck_displacement_m,wheel_unloading_ratio"
         )?;
         let f = |v: Option<f64>| v.map_or_else(String::new, |x| format!("{x:.6e}"));
         for r in &b.runs {
             let m = r.metrics.as_ref();
             writeln!(
                 w,
-                "{},{:.3},{:.2},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{:.3},{:.2},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.track,
                 r.speed_m_per_s,
                 r.speed_m_per_s * 3.6,
@@ -462,10 +515,12 @@ impl AssessResults {
                 f(m.map(|m| m.deck_acceleration_filtered_m_per_s2)),
                 f(m.and_then(|m| m.max_carbody_acceleration_m_per_s2)),
                 f(m.and_then(|m| m.sperling_wz)),
-                f(m.map(|m| m.iso2631_wk_level_db)),
+                f(m.and_then(|m| m.iso2631_wk_level_db)),
                 f(m.map(|m| m.gb10070_vlz_db)),
                 f(m.map(|m| m.fta_max_vdb)),
                 f(r.min_contact_force_n),
+                f(m.map(|m| m.max_deck_displacement_m)),
+                f(m.map(|m| m.wheel_unloading_ratio)),
             )?;
         }
         Ok(())
@@ -523,7 +578,12 @@ struct SweepPlan<'i> {
     /// Resonance refinement and bisection: the inventory's, unless `--no-refinement`.
     refine: bool,
     tracks: Vec<String>,
+    /// The integrator with the inventory's `dt_s`, the upper bound of every run's step.
     newmark: Newmark,
+    /// `[analysis] time_step = "fixed"`: every run at `newmark.dt_s`.
+    fixed_dt: bool,
+    /// Shortest irregularity wavelength (None: smooth rail), m.
+    lambda_min_m: Option<f64>,
     seeds: Vec<Option<u64>>,
     statistic: SeedStatistic,
     axles: Vec<crate::model::Axle>,
@@ -596,6 +656,10 @@ impl<'i> SweepPlan<'i> {
             refine: sw.resonance_refinement && !overrides.no_refinement,
             tracks,
             newmark,
+            fixed_dt: inv.analysis.fixed_time_step,
+            lambda_min_m: sw
+                .irregularity_class
+                .map(|_| IrregularityConfig::default().min_wavelength_m),
             seeds,
             statistic,
             axles: train.layout(&inv.vehicles).axles,
@@ -661,8 +725,10 @@ impl<'i> SweepPlan<'i> {
             })
             .flat_map(|(s, role)| s.rules.iter().map(move |r| (r, role)))
             .collect();
+        let f_cut_hz = crate::signal::deck::cutoff_hz(f1, Some(freqs[2]))?;
         Ok(BridgePlan {
             bridge: b,
+            f_cut_hz,
             freqs,
             proposed_m_per_s: proposed,
             current_m_per_s: current,
@@ -691,15 +757,49 @@ impl<'i> SweepPlan<'i> {
     ) -> Result<Option<Profile>> {
         match (inv.sweep.irregularity_class, seed) {
             (Some(class), Some(seed)) => {
-                let (x0, x1) = s.running_beam().extent();
+                let (a, b) = crate::simulate::profile_extent(s, self.axle_spread_m());
                 let cfg = IrregularityConfig {
                     fra_class: class,
                     seed,
                     ..IrregularityConfig::default()
                 };
-                Ok(Some(generate_profile(&cfg, x0 - 1.0, x1 + 1.0)?))
+                Ok(Some(generate_profile(&cfg, a, b)?))
             }
             _ => Ok(None),
+        }
+    }
+
+    /// The time-step divisor k of a run at `v` on a bridge with deck cut-off `f_cut_hz`
+    /// ([`crate::solver::time_step_for`]; 1 with a fixed step).
+    fn step_divisor(&self, f_cut_hz: f64, v: f64) -> u32 {
+        if self.fixed_dt {
+            1
+        } else {
+            crate::solver::time_step_for(self.newmark.dt_s, f_cut_hz, v, self.lambda_min_m).1
+        }
+    }
+
+    /// The coupled system of `consist` on `s` with the step `dt_max / k`, its train starting
+    /// on the irregularity's lead-in when the sweep has one.
+    fn system<'s>(
+        &self,
+        s: &'s Structure,
+        consist: &'s Consist,
+        k: u32,
+    ) -> Result<CoupledSystem<'s>> {
+        let sys = CoupledSystem::new(s, consist, self.newmark_k(k))?;
+        if self.lambda_min_m.is_some() {
+            sys.with_lead_in(crate::solver::IRREGULARITY_LEAD_IN_M)
+        } else {
+            Ok(sys)
+        }
+    }
+
+    /// The integrator with the step `dt_max / k`.
+    fn newmark_k(&self, k: u32) -> Newmark {
+        Newmark {
+            dt_s: self.newmark.dt_s / f64::from(k),
+            ..self.newmark
         }
     }
 
@@ -722,15 +822,17 @@ impl<'i> SweepPlan<'i> {
         d_sta: f64,
         freqs: &[f64],
         histories: Histories,
+        k: u32,
     ) -> (RunResult, Option<CoupledResponse>) {
         let resp: Result<CoupledResponse> = match sys {
             Some(sys) => match profile {
                 Some(prof) => sys.run_keeping(v, &windowed(s, prof), histories),
                 None => sys.run_keeping(v, &Smooth, histories),
             },
-            None => moving_force::run(s, &self.axles, v, &self.newmark),
+            None => moving_force::run(s, &self.axles, v, &self.newmark_k(k)),
         };
-        let row = run_result(track, v, seed, &resp, d_sta, freqs);
+        let mut row = run_result(track, v, seed, &resp, d_sta, freqs);
+        row.dt_s = self.newmark_k(k).dt_s;
         (row, resp.ok())
     }
 }
@@ -799,6 +901,8 @@ fn jurisdiction(inv: &Inventory, codes: &Codes, o: &Overrides, b: &Bridge) -> Re
 struct BridgePlan<'b> {
     bridge: &'b Bridge,
     freqs: Vec<f64>,
+    /// The EN 1990 A2 deck filter's cut-off, max(30 Hz, 1.5·f1, f3), Hz (the time-step rule).
+    f_cut_hz: f64,
     proposed_m_per_s: f64,
     current_m_per_s: Option<f64>,
     predicted: Vec<PredictedResonance>,
@@ -851,13 +955,6 @@ pub fn assess(
     let structures: Vec<Vec<Structure>> = per_pair(&pairs, rows, per_row, |bi, ti| {
         plan.structure(inv, plans[bi].bridge, &tracks[ti])
     })?;
-    let systems: Vec<Vec<Option<CoupledSystem<'_>>>> =
-        per_pair(&pairs, rows, per_row, |bi, ti| {
-            plan.consist
-                .as_ref()
-                .map(|c| CoupledSystem::new(&structures[bi][ti], c, plan.newmark))
-                .transpose()
-        })?;
     let statics: Vec<Vec<f64>> = per_pair(&pairs, rows, per_row, |bi, ti| {
         static_ref::max_static_midspan(&structures[bi][ti], &plan.axles).map(|x| x.0)
     })?;
@@ -876,17 +973,46 @@ pub fn assess(
         .filter_map(|(k, p)| p.map(|p| (k, p)))
         .collect();
 
+    // Coupled systems per (bridge, track, time-step divisor), built as the speeds ask for them
+    // (one banded factorisation and receptance table each, shared by all their runs).
+    let mut systems: BTreeMap<(usize, usize, u32), CoupledSystem<'_>> = BTreeMap::new();
+    let build_systems = |points: &[(usize, f64)], systems: &mut BTreeMap<_, _>| -> Result<()> {
+        let Some(consist) = plan.consist.as_ref() else {
+            return Ok(());
+        };
+        let mut keys: Vec<(usize, usize, u32)> = points
+            .iter()
+            .flat_map(|&(bi, v)| {
+                let k = plan.step_divisor(plans[bi].f_cut_hz, v);
+                (0..tracks.len()).map(move |ti| (bi, ti, k))
+            })
+            .filter(|key| !systems.contains_key(key))
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        let built = in_order(
+            keys.par_iter()
+                .map(|&(bi, ti, k)| plan.system(&structures[bi][ti], consist, k))
+                .collect(),
+        )?;
+        systems.extend(keys.into_iter().zip(built));
+        Ok(())
+    };
+
     // Runs every track and seed at the given (bridge, speed) points, in parallel, longest
     // first; results in a fixed order whatever the thread count.
     let done = std::sync::atomic::AtomicUsize::new(0);
     let total = std::sync::atomic::AtomicUsize::new(0);
     let axle_spread_m = plan.axle_spread_m();
-    let run_points = |points: &[(usize, f64)]| -> Vec<(usize, RunResult)> {
+    let run_points = |points: &[(usize, f64)],
+                      systems: &BTreeMap<(usize, usize, u32), CoupledSystem>|
+     -> Vec<(usize, RunResult)> {
         let mut jobs = Vec::new();
         for &(bi, v) in points {
+            let k = plan.step_divisor(plans[bi].f_cut_hz, v);
             for ti in 0..tracks.len() {
                 for ki in 0..seeds.len() {
-                    jobs.push((bi, v, ti, ki));
+                    jobs.push((bi, v, ti, ki, k));
                 }
             }
         }
@@ -895,18 +1021,23 @@ pub fn assess(
         // last keeps one thread busy while the others idle. The threads take the runs one at a
         // time from this order (`par_bridge`); the results go back to job order, so the order
         // of work changes no output.
-        let order = longest_first(&jobs, |&(bi, v, ti, _)| {
-            run_cost(&structures[bi][ti], axle_spread_m, v, plan.newmark.dt_s)
+        let order = longest_first(&jobs, |&(bi, v, ti, _, k)| {
+            run_cost(
+                &structures[bi][ti],
+                axle_spread_m,
+                v,
+                plan.newmark_k(k).dt_s,
+            )
         });
         let mut out: Vec<(usize, (usize, RunResult))> = order
             .into_iter()
             .par_bridge()
             .map(|j| {
-                let (bi, v, ti, ki) = jobs[j];
+                let (bi, v, ti, ki, k) = jobs[j];
                 let seed = seeds[ki];
                 let (row, _) = plan.run(
                     &structures[bi][ti],
-                    systems[bi][ti].as_ref(),
+                    systems.get(&(bi, ti, k)),
                     seed.and_then(|k| profiles.get(&(bi, ti, k))),
                     &tracks[ti],
                     v,
@@ -914,6 +1045,7 @@ pub fn assess(
                     statics[bi][ti],
                     &plans[bi].freqs,
                     Histories::Metrics,
+                    k,
                 );
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 progress(n, total.load(std::sync::atomic::Ordering::Relaxed));
@@ -936,7 +1068,8 @@ pub fn assess(
         if points.is_empty() {
             break;
         }
-        for (bi, row) in run_points(&points) {
+        build_systems(&points, &mut systems)?;
+        for (bi, row) in run_points(&points, &systems) {
             runs[bi].push(row);
         }
         for &(bi, v) in &points {
@@ -956,6 +1089,247 @@ pub fn assess(
                 compliance::next_probe(&d, &tables[bi], p.resolution_m_per_s).map(|v| (bi, v))
             })
             .collect();
+    }
+
+    // The solution check of every governing number: the case re-run with dt/2 and h/2.
+    let mut checks: Vec<Vec<SolutionCheck>> = vec![Vec::new(); plans.len()];
+    if inv.assessment.solution_check && !overrides.no_refinement {
+        let cases: Vec<(usize, String, f64, usize, Quantity)> = plans
+            .iter()
+            .enumerate()
+            .flat_map(|(bi, p)| {
+                check_cases(p, &tables[bi], tracks, codes)
+                    .into_iter()
+                    .map(move |(label, v, ti, q)| (bi, label, v, ti, q))
+            })
+            .collect();
+        // The refined structures (h/2) of the cases' bridges and tracks.
+        let mut fine_keys: Vec<(usize, usize)> = cases.iter().map(|c| (c.0, c.3)).collect();
+        fine_keys.sort_unstable();
+        fine_keys.dedup();
+        let fine_structures: BTreeMap<(usize, usize), Structure> = fine_keys
+            .iter()
+            .copied()
+            .zip(in_order(
+                fine_keys
+                    .par_iter()
+                    .map(|&(bi, ti)| {
+                        let b = plans[bi].bridge;
+                        let fine = Bridge {
+                            element_length_m: 0.5 * b.element_length_m,
+                            ..b.clone()
+                        };
+                        plan.structure(inv, &fine, &tracks[ti])
+                    })
+                    .collect(),
+            )?)
+            .collect();
+        let fine_statics: BTreeMap<(usize, usize), f64> = fine_keys
+            .iter()
+            .copied()
+            .zip(in_order(
+                fine_keys
+                    .par_iter()
+                    .map(|key| {
+                        static_ref::max_static_midspan(&fine_structures[key], &plan.axles)
+                            .map(|x| x.0)
+                    })
+                    .collect(),
+            )?)
+            .collect();
+        // Systems: dt/2 on the assessed structures, and the assessed step on the fine ones.
+        let mut jobs: Vec<(usize, usize, Refinement, f64, usize, u32)> = Vec::new();
+        for (ci, &(bi, _, v, ti, _)) in cases.iter().enumerate() {
+            let k = plan.step_divisor(plans[bi].f_cut_hz, v);
+            for ki in 0..seeds.len() {
+                jobs.push((
+                    ci,
+                    ki,
+                    Refinement {
+                        half_dt: true,
+                        half_h: false,
+                    },
+                    v,
+                    ti,
+                    2 * k,
+                ));
+            }
+            for ki in 0..seeds.len() {
+                jobs.push((
+                    ci,
+                    ki,
+                    Refinement {
+                        half_dt: false,
+                        half_h: true,
+                    },
+                    v,
+                    ti,
+                    k,
+                ));
+            }
+        }
+        let mut keys_dt: Vec<(usize, usize, u32)> = jobs
+            .iter()
+            .filter(|j| j.2.half_dt)
+            .map(|j| (cases[j.0].0, j.4, j.5))
+            .filter(|key| !systems.contains_key(key))
+            .collect();
+        keys_dt.sort_unstable();
+        keys_dt.dedup();
+        let mut keys_h: Vec<(usize, usize, u32)> = jobs
+            .iter()
+            .filter(|j| j.2.half_h)
+            .map(|j| (cases[j.0].0, j.4, j.5))
+            .collect();
+        keys_h.sort_unstable();
+        keys_h.dedup();
+        let mut fine_systems: BTreeMap<(usize, usize, u32), CoupledSystem<'_>> = BTreeMap::new();
+        if let Some(consist) = plan.consist.as_ref() {
+            let built = in_order(
+                keys_dt
+                    .par_iter()
+                    .map(|&(bi, ti, k)| plan.system(&structures[bi][ti], consist, k))
+                    .collect(),
+            )?;
+            systems.extend(keys_dt.iter().copied().zip(built));
+            let built = in_order(
+                keys_h
+                    .par_iter()
+                    .map(|&(bi, ti, k)| plan.system(&fine_structures[&(bi, ti)], consist, k))
+                    .collect(),
+            )?;
+            fine_systems.extend(keys_h.iter().copied().zip(built));
+        }
+        total.fetch_add(jobs.len(), std::sync::atomic::Ordering::Relaxed);
+        let order = longest_first(&jobs, |&(ci, _, _, v, ti, k)| {
+            run_cost(
+                &structures[cases[ci].0][ti],
+                axle_spread_m,
+                v,
+                plan.newmark_k(k).dt_s,
+            )
+        });
+        let mut refined: Vec<(usize, RunResult)> = order
+            .into_iter()
+            .par_bridge()
+            .map(|j| {
+                let (ci, ki, refinement, v, ti, k) = jobs[j];
+                let bi = cases[ci].0;
+                let seed = seeds[ki];
+                let (s, sys, d_sta) = if refinement.half_h {
+                    (
+                        &fine_structures[&(bi, ti)],
+                        fine_systems.get(&(bi, ti, k)),
+                        fine_statics[&(bi, ti)],
+                    )
+                } else {
+                    (
+                        &structures[bi][ti],
+                        systems.get(&(bi, ti, k)),
+                        statics[bi][ti],
+                    )
+                };
+                let (row, _) = plan.run(
+                    s,
+                    sys,
+                    seed.and_then(|k| profiles.get(&(bi, ti, k))),
+                    &tracks[ti],
+                    v,
+                    seed,
+                    d_sta,
+                    &plans[bi].freqs,
+                    Histories::Metrics,
+                    k,
+                );
+                let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(n, total.load(std::sync::atomic::Ordering::Relaxed));
+                (j, row)
+            })
+            .collect();
+        refined.sort_unstable_by_key(|&(j, _)| j);
+        let tol = inv.assessment.solution_check_tolerance;
+        for (ci, (bi, label, v, ti, q)) in cases.into_iter().enumerate() {
+            let p = &plans[bi];
+            let track = &tracks[ti];
+            let mine: Vec<(Refinement, RunResult)> = refined
+                .iter()
+                .filter(|(j, _)| jobs[*j].0 == ci)
+                .map(|(j, r)| (jobs[*j].2, r.clone()))
+                .collect();
+            let of = |rs: Vec<&RunResult>| characteristic_of(&rs, track, q, plan.statistic);
+            let base_runs: Vec<&RunResult> = runs[bi]
+                .iter()
+                .filter(|r| r.speed_m_per_s == v && &r.track == track)
+                .collect();
+            let Some(base) = of(base_runs) else { continue };
+            let half_dt = of(mine.iter().filter(|m| m.0.half_dt).map(|m| &m.1).collect());
+            let half_h = of(mine.iter().filter(|m| m.0.half_h).map(|m| &m.1).collect());
+            let rel = |x: Option<f64>| x.map(|x| (x - base) / base.abs().max(f64::MIN_POSITIVE));
+            let (rd, rh) = (rel(half_dt), rel(half_h));
+            let within = |r: Option<f64>| r.is_none_or(|r| r.abs() <= tol);
+            let converged = within(rd) && within(rh);
+            let (used, used_value) = if converged {
+                ("base", base)
+            } else if rd.map_or(0.0, f64::abs) >= rh.map_or(0.0, f64::abs) {
+                ("half_dt", half_dt.unwrap_or(base))
+            } else {
+                ("half_h", half_h.unwrap_or(base))
+            };
+            if !converged {
+                // The refined value replaces the assessed one at this speed and track.
+                let at: Vec<&RunResult> =
+                    runs[bi].iter().filter(|r| r.speed_m_per_s == v).collect();
+                let irregular = at.iter().any(|r| r.seed.is_some());
+                let (mut quantities, spectrum) =
+                    characteristic_values(&at, tracks, plan.statistic, irregular);
+                let others = tracks
+                    .iter()
+                    .filter(|t| *t != track)
+                    .filter_map(|t| {
+                        let rs: Vec<&RunResult> =
+                            at.iter().copied().filter(|r| &r.track == t).collect();
+                        characteristic_of(&rs, t, q, plan.statistic).map(|x| (x, t.clone()))
+                    })
+                    .fold(None::<(f64, String)>, |a, b| match a {
+                        Some(a) if a.0 >= b.0 => Some(a),
+                        _ => Some(b),
+                    });
+                if let Some(c) = quantities.iter_mut().find(|c| c.quantity == q) {
+                    match others {
+                        Some((x, t)) if x > used_value => {
+                            c.value = x;
+                            c.track = t;
+                        }
+                        _ => {
+                            c.value = used_value;
+                            c.track = track.clone();
+                        }
+                    }
+                }
+                let row = evaluate_row(p, v, &at, quantities, spectrum)?;
+                if let Some(slot) = tables[bi].iter_mut().find(|s| s.speed_m_per_s == v) {
+                    *slot = row;
+                }
+            }
+            checks[bi].push(SolutionCheck {
+                case: label,
+                speed_m_per_s: v,
+                track: track.clone(),
+                quantity: q,
+                dt_s: plan.newmark_k(plan.step_divisor(p.f_cut_hz, v)).dt_s,
+                element_length_m: p.bridge.element_length_m,
+                base,
+                half_dt,
+                half_h,
+                relative_change_dt: rd,
+                relative_change_h: rh,
+                tolerance: tol,
+                converged,
+                used: used.to_string(),
+                used_value,
+                runs: mine.into_iter().map(|m| m.1).collect(),
+            });
+        }
     }
 
     let mut bridges = Vec::with_capacity(plans.len());
@@ -982,6 +1356,7 @@ pub fn assess(
             tracks,
             codes,
             statics_map,
+            std::mem::take(&mut checks[bi]),
         ));
     }
     let count = |v: Verdict| bridges.iter().filter(|b| b.verdict == v).count();
@@ -1052,10 +1427,20 @@ pub fn assess(
     })
 }
 
+/// A refinement of a run for the solution check: half the time step, half the element
+/// length, or neither (the run as assessed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Refinement {
+    /// Half the time step of the run.
+    pub half_dt: bool,
+    /// Half the element length of the bridge (the deck and, on the span, the rail).
+    pub half_h: bool,
+}
+
 /// Re-runs one point of an assessment exactly as [`assess`] ran it (same structure, static
-/// reference, irregularity profile and integrator), returning its result row and, when the run
-/// completed, its time histories. Used by `spancheck verify` to check a stored result and by
-/// the reports for time histories.
+/// reference, irregularity profile, integrator and time step), returning its result row and,
+/// when the run completed, its time histories. Used by `spancheck verify` to check a stored
+/// result and by the reports for time histories.
 ///
 /// # Errors
 /// Unknown bridge or track ids, or any error [`assess`] would give for these inputs.
@@ -1066,6 +1451,30 @@ pub fn rerun(
     track: &str,
     speed_m_per_s: f64,
     seed: Option<u64>,
+) -> Result<(RunResult, Option<CoupledResponse>)> {
+    rerun_refined(
+        inv,
+        overrides,
+        bridge_id,
+        track,
+        speed_m_per_s,
+        seed,
+        Refinement::default(),
+    )
+}
+
+/// [`rerun`] with a [`Refinement`] (the solution check's runs).
+///
+/// # Errors
+/// As [`rerun`].
+pub fn rerun_refined(
+    inv: &Inventory,
+    overrides: &Overrides,
+    bridge_id: &str,
+    track: &str,
+    speed_m_per_s: f64,
+    seed: Option<u64>,
+    refinement: Refinement,
 ) -> Result<(RunResult, Option<CoupledResponse>)> {
     let plan = SweepPlan::new(inv, overrides)?;
     let b = inv.bridge(bridge_id).ok_or_else(|| {
@@ -1081,11 +1490,23 @@ pub fn rerun(
         )));
     }
     let freqs = modes::bridge_modes(b, 3)?.frequencies_hz;
+    let f_cut = crate::signal::deck::cutoff_hz(freqs[0], Some(freqs[2]))?;
+    let k = plan.step_divisor(f_cut, speed_m_per_s) * if refinement.half_dt { 2 } else { 1 };
+    let fine;
+    let b = if refinement.half_h {
+        fine = Bridge {
+            element_length_m: 0.5 * b.element_length_m,
+            ..b.clone()
+        };
+        &fine
+    } else {
+        b
+    };
     let s = plan.structure(inv, b, track)?;
     let sys = plan
         .consist
         .as_ref()
-        .map(|c| CoupledSystem::new(&s, c, plan.newmark))
+        .map(|c| plan.system(&s, c, k))
         .transpose()?;
     let d_sta = static_ref::max_static_midspan(&s, &plan.axles)?.0;
     let profile = plan.profile(inv, &s, seed)?;
@@ -1099,6 +1520,7 @@ pub fn rerun(
         d_sta,
         &freqs,
         Histories::All,
+        k,
     ))
 }
 
@@ -1218,6 +1640,96 @@ fn context(b: &Bridge, comfort_level: Option<&str>, v: f64, f1: f64) -> Result<C
     Ok(c)
 }
 
+/// The cases whose number the solution check re-computes: the governing case (a failure or
+/// the closest approach at the end of the sweep; a validity limit has no number to check) and
+/// the worst case up to margin × the proposed speed, as (label, speed, track index,
+/// quantity); a lost contact is checked on the wheel-unloading ratio, a failed run not at all.
+fn check_cases(
+    p: &BridgePlan<'_>,
+    table: &[SpeedVerdicts],
+    tracks: &[String],
+    codes: &Codes,
+) -> Vec<(String, f64, usize, Quantity)> {
+    let counts = BridgePlan::governs;
+    let d = compliance::decide(table, &counts, p.margin);
+    let worst = speed_verdict(p.proposed_m_per_s, &d, table, &counts, codes).worst;
+    let mut out: Vec<(String, f64, usize, Quantity)> = Vec::new();
+    let mut push = |label: &str, speed: f64, rule: &compliance::CaseRule| {
+        let q = match (rule.quantity, rule.rule_id.as_str()) {
+            (Some(q), _) => q,
+            (None, CONTACT_CHECK) => Quantity::WheelUnloading,
+            _ => return,
+        };
+        if q == Quantity::F1 || q.is_spectrum() {
+            return;
+        }
+        let Some(ti) = rule
+            .track
+            .as_ref()
+            .and_then(|t| tracks.iter().position(|x| x == t))
+        else {
+            return;
+        };
+        if !out.iter().any(|c| c.1 == speed && c.2 == ti && c.3 == q) {
+            out.push((label.to_string(), speed, ti, q));
+        }
+    };
+    if let Some(case) = d
+        .governing
+        .as_ref()
+        .filter(|c| c.cause != LimitedBy::Validity)
+    {
+        if let Some(rule) = case.rules.first() {
+            push("governing", case.speed_m_per_s, rule);
+        }
+    }
+    if let Some(w) = worst {
+        let rule = compliance::CaseRule {
+            rule_id: w.rule.rule_id.clone(),
+            rule_set: w.rule.rule_set.clone(),
+            kind: w.rule.kind,
+            quantity: w.rule.quantity,
+            value: w.rule.value,
+            limit: w.rule.limit,
+            utilisation: w.rule.utilisation,
+            track: w.rule.track.clone(),
+            seed: w.rule.seed,
+            reason: None,
+            scope: None,
+        };
+        push("proposed", w.speed_m_per_s, &rule);
+    }
+    out
+}
+
+/// The characteristic value of quantity `q` over the credible runs of one track class (as
+/// [`characteristic_values`] takes it), or `None` without enough credible runs.
+fn characteristic_of(
+    runs: &[&RunResult],
+    track: &str,
+    q: Quantity,
+    statistic: SeedStatistic,
+) -> Option<f64> {
+    let values: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.credible() && r.track == track)
+        .filter_map(|r| {
+            scalars(r)
+                .into_iter()
+                .find(|(_, rq, _)| *rq == Some(q))
+                .map(|(_, _, x)| x)
+        })
+        .collect();
+    if values.is_empty() {
+        return None;
+    }
+    if runs.iter().any(|r| r.seed.is_some()) {
+        statistic.characteristic(&values).ok()
+    } else {
+        values.iter().copied().reduce(f64::max)
+    }
+}
+
 /// The characteristic values of every quantity at one speed from its runs: per track class
 /// the seed statistic over the credible runs, then the largest over the track classes; spectra
 /// band by band (largest). A quantity none of whose runs is credible is absent.
@@ -1304,10 +1816,22 @@ fn verdicts_at(
     tracks: &[String],
     statistic: SeedStatistic,
 ) -> Result<SpeedVerdicts> {
-    let b = p.bridge;
-    let f1 = p.freqs[0];
     let irregular = runs.iter().any(|r| r.seed.is_some());
     let (quantities, spectrum) = characteristic_values(runs, tracks, statistic, irregular);
+    evaluate_row(p, v, runs, quantities, spectrum)
+}
+
+/// The verdicts of one speed from its characteristic values (and its runs, for the built-in
+/// checks).
+fn evaluate_row(
+    p: &BridgePlan<'_>,
+    v: f64,
+    runs: &[&RunResult],
+    quantities: Vec<CharacteristicValue>,
+    spectrum: Vec<(f64, f64)>,
+) -> Result<SpeedVerdicts> {
+    let b = p.bridge;
+    let f1 = p.freqs[0];
     let mut metrics = Metrics::new().with_scalar(Quantity::F1, f1);
     for c in &quantities {
         metrics = metrics.with_scalar(c.quantity, c.value);
@@ -1379,7 +1903,7 @@ fn verdicts_at(
         .iter()
         .filter(|r| r.status == "diverged" || r.status == "failed")
         .collect();
-    let lost: Vec<&&RunResult> = runs.iter().filter(|r| r.status == "contact_lost").collect();
+    let lost: Vec<&&RunResult> = runs.iter().filter(|r| r.contact_lost_on_bridge).collect();
     verdicts.push(RuleVerdict {
         rule_id: RUN_CHECK.into(),
         rule_set: BUILTIN_RULE_SET.into(),
@@ -1430,11 +1954,12 @@ fn verdicts_at(
         seed: lost.first().or(worst_contact.as_ref()).and_then(|r| r.seed),
         reason: lost.first().map(|r| {
             format!(
-                "{} of {} runs lost wheel contact (first: axle {} at t = {:.3} s); their \
-                 numbers are not used",
+                "{} of {} runs lost wheel contact on the bridge or its transitions (first: \
+                 axle {} at x = {:.1} m, t = {:.3} s); their numbers are not used",
                 lost.len(),
                 runs.len(),
                 r.contact_loss_axle.map_or(0, |a| a + 1),
+                r.contact_loss_x_m.unwrap_or(f64::NAN),
                 r.contact_loss_time_s.unwrap_or(0.0)
             )
         }),
@@ -1594,6 +2119,7 @@ fn aggregate(
     tracks: &[String],
     codes: &Codes,
     statics: BTreeMap<String, f64>,
+    solution_check: Vec<SolutionCheck>,
 ) -> BridgeResult {
     let b = p.bridge;
     let counts = BridgePlan::governs;
@@ -1781,6 +2307,7 @@ fn aggregate(
         at_current_speed: at_current,
         side_by_side: side,
         screening,
+        solution_check,
         speeds: table,
     }
 }
@@ -1797,6 +2324,7 @@ fn run_result(
         track: track.to_string(),
         speed_m_per_s: v,
         seed,
+        dt_s: 0.0,
         status: "ok".into(),
         error: None,
         max_midspan_displacement_m: None,
@@ -1805,6 +2333,8 @@ fn run_result(
         min_contact_force_n: None,
         contact_loss_time_s: None,
         contact_loss_axle: None,
+        contact_loss_x_m: None,
+        contact_lost_on_bridge: false,
         metrics: None,
     };
     let r = match resp {
@@ -1844,6 +2374,8 @@ fn run_result(
         min_contact_force_n: Some(r.min_contact_force_n()),
         contact_loss_time_s: r.contact_loss.map(|c| c.time_s),
         contact_loss_axle: r.contact_loss.map(|c| c.axle),
+        contact_loss_x_m: r.contact_loss.map(|c| c.x_m),
+        contact_lost_on_bridge: r.contact_loss_on_bridge.is_some(),
         metrics: m,
         ..base.clone()
     };
@@ -1880,10 +2412,16 @@ fn scalars(r: &RunResult) -> Vec<(&'static str, Option<Quantity>, f64)> {
         v.push(("max_deck_acceleration_m_per_s2", None, a));
     }
     if let Some(m) = &r.metrics {
+        v.push(("max_deck_displacement_m", None, m.max_deck_displacement_m));
         v.push((
             "deck_acceleration_filtered_m_per_s2",
             Some(Quantity::DeckAcceleration),
             m.deck_acceleration_filtered_m_per_s2,
+        ));
+        v.push((
+            "deck_acceleration_filtered_midspan_m_per_s2",
+            None,
+            m.deck_acceleration_filtered_midspan_m_per_s2,
         ));
         if let Some(c) = m.max_carbody_acceleration_m_per_s2 {
             v.push((
@@ -1895,18 +2433,32 @@ fn scalars(r: &RunResult) -> Vec<(&'static str, Option<Quantity>, f64)> {
         if let Some(w) = m.sperling_wz {
             v.push(("sperling_wz", Some(Quantity::SperlingWz), w));
         }
-        v.push((
-            "iso2631_aw_m_per_s2",
-            Some(Quantity::Iso2631Aw),
-            m.iso2631_aw_m_per_s2,
-        ));
-        v.push(("iso2631_wk_level_db", None, m.iso2631_wk_level_db));
+        if let Some(a) = m.iso2631_aw_m_per_s2 {
+            v.push(("iso2631_aw_m_per_s2", Some(Quantity::Iso2631Aw), a));
+        }
+        if let Some(l) = m.iso2631_wk_level_db {
+            v.push(("iso2631_wk_level_db", None, l));
+        }
+        if let Some(x) = m.iso2631_mtvv_m_per_s2 {
+            v.push(("iso2631_mtvv_m_per_s2", None, x));
+        }
+        if let Some(x) = m.iso2631_vdv_m_per_s1_75 {
+            v.push(("iso2631_vdv_m_per_s1_75", None, x));
+        }
         v.push((
             "gb10070_vlz_db",
             Some(Quantity::Gb10070Vlz),
             m.gb10070_vlz_db,
         ));
         v.push(("fta_max_vdb", Some(Quantity::FtaVdb), m.fta_max_vdb));
+        v.push((
+            "wheel_unloading_ratio",
+            Some(Quantity::WheelUnloading),
+            m.wheel_unloading_ratio,
+        ));
+        if let Some(t) = m.track_wheel_unloading_ratio {
+            v.push(("track_wheel_unloading_ratio", None, t));
+        }
     }
     v
 }
@@ -1982,6 +2534,14 @@ mod tests {
             min_contact_force_n: vec![50e3],
             max_contact_force_n: vec![70e3],
             contact_loss: None,
+            static_load_n: vec![60e3],
+            min_contact_force_on_bridge_n: vec![50e3],
+            min_contact_force_off_bridge_n: vec![f64::INFINITY],
+            contact_loss_on_bridge: None,
+            deck: crate::solver::record::DeckRecord::default(),
+            speed_m_per_s: 40.0,
+            front_start_x_m: 0.0,
+            bridge_extent_m: (0.0, 20.0),
             stats: Stats {
                 steps: n - 1,
                 structure_dofs: 4,

@@ -85,18 +85,42 @@ pub struct Summary {
     pub irregularity_seed: Option<u64>,
     /// RMS of the generated profile over the run, m.
     pub irregularity_rms_m: Option<f64>,
-    /// Sperling Wz of the worst coach.
+    /// Sperling Wz of the worst coach over its comfort window.
     pub sperling_wz: Option<f64>,
-    /// ISO 2631-1 Wk level of the deck midspan acceleration, dB re 1e-6 m/s².
-    pub iso2631_wk_level_db: f64,
-    /// ISO 2631-1 Wk-weighted RMS deck acceleration, m/s².
-    pub iso2631_aw_m_per_s2: f64,
-    /// GB 10070 VLz of the deck, dB re 1e-6 m/s².
+    /// ISO 2631-1 Wk level of the worst coach's carbody acceleration over its window, dB re
+    /// 1e-6 m/s².
+    pub iso2631_wk_level_db: Option<f64>,
+    /// ISO 2631-1 Wk-weighted RMS carbody acceleration of the worst coach over its window,
+    /// m/s².
+    pub iso2631_aw_m_per_s2: Option<f64>,
+    /// ISO 2631-1 MTVV of the worst coach over its window, m/s².
+    pub iso2631_mtvv_m_per_s2: Option<f64>,
+    /// ISO 2631-1 VDV of the worst coach over its window, m/s^1.75.
+    pub iso2631_vdv_m_per_s1_75: Option<f64>,
+    /// The comfort window of the coach that sets Wz, s (`docs/model.md` §10).
+    pub comfort_window_s: Option<(f64, f64)>,
+    /// Length either side of the bridge included in the comfort windows, m.
+    pub comfort_window_extension_m: f64,
+    /// GB 10070 VLz of the deck midspan, largest 1-s running level, dB re 1e-6 m/s².
     pub gb10070_vlz_db: f64,
     /// FTA maximum 1-s velocity level of the deck, VdB re 1 µin/s.
     pub fta_max_vdb: f64,
-    /// EN 1990 A2 filtered peak deck acceleration, m/s².
+    /// EN 1990 A2 deck acceleration: the largest filtered peak over every deck node, m/s².
     pub deck_acceleration_filtered_m_per_s2: f64,
+    /// Where on the deck, m from the entry bearing.
+    pub deck_acceleration_filtered_x_m: f64,
+    /// The filtered peak at midspan, m/s².
+    pub deck_acceleration_filtered_midspan_m_per_s2: f64,
+    /// Largest downward displacement over every deck node and the run, m.
+    pub max_deck_displacement_m: f64,
+    /// Where, m from the entry bearing.
+    pub max_deck_displacement_x_m: f64,
+    /// Wheel-unloading ratio ΔQ/Q₀ of the worst wheelset on the bridge and its transitions.
+    pub wheel_unloading_ratio: f64,
+    /// The same on the plain track (a track finding).
+    pub track_wheel_unloading_ratio: Option<f64>,
+    /// Whether a wheel lost contact on the bridge or its transitions.
+    pub contact_lost_on_bridge: bool,
 }
 
 /// Resolves the train of a request: the inventory's or the train library's train `id`, or
@@ -196,17 +220,32 @@ pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a
     }
 }
 
-/// The irregularity as applied: on the running beam only, faded in and out over
-/// [`crate::fe::TRANSITION_LENGTH_M`] at each end (a quarter of its length if shorter).
+/// The irregularity as applied: zero up to the lead-in before the running beam, faded in
+/// over the whole lead [`crate::solver::IRREGULARITY_LEAD_IN_M`] with a raised cosine, then
+/// unchanged to the end of the run (no fade-out). The run must start its train at the lead
+/// ([`CoupledSystem::with_lead_in`]).
 #[must_use]
 pub fn windowed<'p>(structure: &Structure, profile: &'p dyn RailProfile) -> Windowed<'p> {
-    let (x0, x1) = structure.running_beam().extent();
+    let (x0, _) = structure.running_beam().extent();
+    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
     Windowed {
         inner: profile,
-        start_m: x0,
-        end_m: x1,
-        taper_m: crate::fe::TRANSITION_LENGTH_M.min(0.25 * (x1 - x0)),
+        start_m: x0 - lead,
+        end_m: f64::INFINITY,
+        taper_m: lead,
     }
+}
+
+/// The extent over which an irregularity profile is generated for a train whose axles spread
+/// over `spread_m` on `structure`: from where the last axle starts (before the lead-in) to
+/// where the first is when the last leaves the running beam, with 2 m either side. Beyond it
+/// [`crate::signal::profile::Profile`] clamps (constant elevation), which only the free
+/// vibration tail meets, after every wheel has left the bridge.
+#[must_use]
+pub fn profile_extent(structure: &Structure, spread_m: f64) -> (f64, f64) {
+    let (x0, x1) = structure.running_beam().extent();
+    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
+    (x0 - lead - spread_m - 2.0, x1 + spread_m + 2.0)
 }
 
 /// Runs the request.
@@ -228,13 +267,11 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         Some(t) => Structure::with_track(bridge, t, inv.analysis.approach_length_m)?,
         None => Structure::bridge_only(bridge)?,
     };
-    let beam = structure.running_beam().extent();
     let profile = match &req.irregularity {
-        Some(cfg) => Some(generate_profile(
-            cfg,
-            beam.0 - layout.length_m - 5.0,
-            beam.1 + 5.0,
-        )?),
+        Some(cfg) => {
+            let (a, b) = profile_extent(&structure, layout.length_m);
+            Some(generate_profile(cfg, a, b)?)
+        }
         None => None,
     };
     let consist = match req.model {
@@ -258,7 +295,9 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
                 .expect("bodies exist for coach and sprung-mass models");
             let sys = CoupledSystem::new(&structure, consist, newmark)?;
             match &profile {
-                Some(p) => sys.run(req.speed_m_per_s, &windowed(&structure, p))?,
+                Some(p) => sys
+                    .with_lead_in(crate::solver::IRREGULARITY_LEAD_IN_M)?
+                    .run(req.speed_m_per_s, &windowed(&structure, p))?,
                 None => sys.run(req.speed_m_per_s, &Smooth)?,
             }
         }
@@ -295,9 +334,20 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         sperling_wz: m.sperling_wz,
         iso2631_wk_level_db: m.iso2631_wk_level_db,
         iso2631_aw_m_per_s2: m.iso2631_aw_m_per_s2,
+        iso2631_mtvv_m_per_s2: m.iso2631_mtvv_m_per_s2,
+        iso2631_vdv_m_per_s1_75: m.iso2631_vdv_m_per_s1_75,
+        comfort_window_s: m.comfort_window_s,
+        comfort_window_extension_m: metrics::COMFORT_WINDOW_EXTENSION_M,
         gb10070_vlz_db: m.gb10070_vlz_db,
         fta_max_vdb: m.fta_max_vdb,
         deck_acceleration_filtered_m_per_s2: m.deck_acceleration_filtered_m_per_s2,
+        deck_acceleration_filtered_x_m: m.deck_acceleration_filtered_x_m,
+        deck_acceleration_filtered_midspan_m_per_s2: m.deck_acceleration_filtered_midspan_m_per_s2,
+        max_deck_displacement_m: m.max_deck_displacement_m,
+        max_deck_displacement_x_m: m.max_deck_displacement_x_m,
+        wheel_unloading_ratio: m.wheel_unloading_ratio,
+        track_wheel_unloading_ratio: m.track_wheel_unloading_ratio,
+        contact_lost_on_bridge: resp.contact_loss_on_bridge.is_some(),
     };
     Ok((summary, resp))
 }

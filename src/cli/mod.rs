@@ -384,10 +384,12 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
              max midspan acceleration   {:>10.4} m/s²\n\
              max carbody acceleration   {:>10} m/s²\n\
              min contact force          {:>10.1} kN{}\n\
-             Sperling Wz (worst coach)  {:>10}\n\
-             deck acceleration EN 1990  {:>10.4} m/s² (filtered)\n\
-             ISO 2631 Wk level (deck)   {:>10.1} dB re 1e-6 m/s²\n\
-             GB 10070 VLz (deck)        {:>10.1} dB\n\
+             wheel unloading ΔQ/Q0      {:>10.3} (bridge and transitions)\n\
+             Sperling Wz (worst coach)  {:>10} (over its window on the bridge ± {} m)\n\
+             ISO 2631 a_w (worst coach) {:>10} m/s²\n\
+             deck acceleration EN 1990  {:>10.4} m/s² (filtered, largest over the deck at x = {:.2} m; midspan {:.4})\n\
+             max deck displacement      {:>10.4} mm at x = {:.2} m\n\
+             GB 10070 VLz (deck)        {:>10.1} dB (largest 1-s level)\n\
              FTA max level (deck)       {:>10.1} VdB re 1 µin/s\n",
             summary.bridge_id,
             summary.model,
@@ -409,9 +411,15 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
                 Some(l) => format!(" (contact LOST: axle {} at t = {:.3} s)", l.axle + 1, l.time_s),
                 None => String::new(),
             },
+            summary.wheel_unloading_ratio,
             summary.sperling_wz.map_or_else(|| "-".to_string(), |w| format!("{w:.3}")),
+            summary.comfort_window_extension_m,
+            summary.iso2631_aw_m_per_s2.map_or_else(|| "-".to_string(), |a| format!("{a:.4}")),
             summary.deck_acceleration_filtered_m_per_s2,
-            summary.iso2631_wk_level_db,
+            summary.deck_acceleration_filtered_x_m,
+            summary.deck_acceleration_filtered_midspan_m_per_s2,
+            summary.max_deck_displacement_m * 1e3,
+            summary.max_deck_displacement_x_m,
             summary.gb10070_vlz_db,
             summary.fta_max_vdb,
         ))?;

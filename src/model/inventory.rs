@@ -51,6 +51,8 @@ struct RawAssessment {
     comfort_level: Option<Spanned<String>>,
     environmental_governs: Option<bool>,
     environmental_receptor_basis: Option<Spanned<String>>,
+    solution_check: Option<bool>,
+    solution_check_tolerance: Option<Spanned<f64>>,
 }
 
 /// `seeds = 10` (seeds 1…10) or `seeds = [3, 7, 11]`.
@@ -104,6 +106,7 @@ struct RawAnalysis {
     newmark_beta: Option<Spanned<f64>>,
     newmark_gamma: Option<Spanned<f64>>,
     approach_length_m: Option<Spanned<f64>>,
+    time_step: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -589,6 +592,19 @@ fn validate_assessment(
     if let Some(g) = r.environmental_governs {
         a.environmental_governs = g;
     }
+    if let Some(c) = r.solution_check {
+        a.solution_check = c;
+    }
+    if let Some(v) = &r.solution_check_tolerance {
+        a.solution_check_tolerance = cx.num(
+            v,
+            "solution_check_tolerance",
+            o,
+            1e-4,
+            0.5,
+            "(relative change)",
+        )?;
+    }
     if let Some(b) = &r.environmental_receptor_basis {
         if b.get_ref().trim().is_empty() {
             return Err(cx.err_at(
@@ -964,6 +980,22 @@ fn validate_analysis(cx: &Ctx<'_>, raw: Option<&Spanned<RawAnalysis>>) -> Result
     }
     if let Some(v) = &raw.newmark_gamma {
         a.newmark_gamma = cx.num(v, "newmark_gamma", o, 0.5, 1.0, "")?;
+    }
+    if let Some(v) = &raw.time_step {
+        a.fixed_time_step = match v.get_ref().as_str() {
+            "auto" => false,
+            "fixed" => true,
+            other => {
+                return Err(cx.err_at(
+                    Some(v.span().start),
+                    "analysis.time_step".into(),
+                    format!(
+                        "expected \"auto\" (dt_s is an upper bound; each run takes the step \
+                         of the time-step rule) or \"fixed\" (every run uses dt_s), got {other:?}"
+                    ),
+                ))
+            }
+        };
     }
     if let Some(v) = &raw.approach_length_m {
         a.approach_length_m = cx.num(v, "approach_length_m", o, 2.0, 500.0, "m")?;

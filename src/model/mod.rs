@@ -69,6 +69,11 @@ pub struct Assessment {
     /// What the environmental criteria are applied to (required when they govern): e.g. "deck
     /// level as a conservative stand-in for the nearest building, no transmission loss".
     pub environmental_receptor_basis: Option<String>,
+    /// Re-run the governing and the proposed-speed case with dt/2 and h/2 (default true).
+    pub solution_check: bool,
+    /// Largest relative change of a checked number the solution check accepts (default 0.02);
+    /// above it the finer value is used and the verdict is flagged.
+    pub solution_check_tolerance: f64,
 }
 
 impl Default for Assessment {
@@ -82,6 +87,8 @@ impl Default for Assessment {
             comfort_level: None,
             environmental_governs: false,
             environmental_receptor_basis: None,
+            solution_check: true,
+            solution_check_tolerance: 0.02,
         }
     }
 }
@@ -273,6 +280,10 @@ pub struct Analysis {
     pub newmark_gamma: f64,
     /// Length of modelled track on each side of the span, m (coupled model only).
     pub approach_length_m: f64,
+    /// `[analysis] time_step = "fixed"`: every run uses `dt_s` as it is. Default (`"auto"`):
+    /// `dt_s` is an upper bound and each run takes the step of
+    /// [`crate::solver::time_step_for`].
+    pub fixed_time_step: bool,
 }
 
 impl Default for Analysis {
@@ -282,6 +293,7 @@ impl Default for Analysis {
             newmark_beta: 0.25,
             newmark_gamma: 0.5,
             approach_length_m: 30.0,
+            fixed_time_step: false,
         }
     }
 }

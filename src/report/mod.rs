@@ -479,7 +479,7 @@ fn metric_of(run: &RunResult, key: &str) -> Option<f64> {
         "max_deck_acceleration_m_per_s2" => run.max_deck_acceleration_m_per_s2,
         "deck_acceleration_filtered_m_per_s2" => m.map(|m| m.deck_acceleration_filtered_m_per_s2),
         "sperling_wz" => m.and_then(|m| m.sperling_wz),
-        "iso2631_wk_level_db" => m.map(|m| m.iso2631_wk_level_db),
+        "iso2631_wk_level_db" => m.and_then(|m| m.iso2631_wk_level_db),
         "gb10070_vlz_db" => m.map(|m| m.gb10070_vlz_db),
         "max_carbody_acceleration_m_per_s2" => m.and_then(|m| m.max_carbody_acceleration_m_per_s2),
         _ => None,

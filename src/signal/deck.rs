@@ -3,14 +3,18 @@
 //!
 //! # Filter
 //!
-//! Zero-phase Butterworth low-pass: a 4th-order Butterworth (two bilinear biquads,
-//! prewarped) run forward and backward ([`super::filter::SosFilter::filtfilt`]), so peaks
-//! are not shifted or distorted by phase. The forward–backward magnitude is `|H|²`; the
-//! design corner is raised to `f0 ≈ 1.116·f_cut` ([`design_corner_hz`], exact for the
-//! digital filter) so that the **complete** zero-phase filter is −3 dB at `f_cut` (content at the highest frequency the
-//! code asks to consider is kept at ≥ 71 %; at `f_cut/2` the loss is 0.2 %, at `f_cut/3`
-//! below 0.02 %; above `2·f_cut` the attenuation exceeds 40 dB). No mean removal: the
-//! caller passes the dynamic acceleration.
+//! A2.4.4.2.1 asks to consider every frequency up to the cut-off, so the filter must *pass*
+//! them: its passband ends at the cut-off, not its −3 dB point. spancheck uses a zero-phase
+//! Butterworth low-pass of order 8 (four bilinear biquads, prewarped) run forward and backward
+//! ([`super::filter::SosFilter::filtfilt`]), so peaks are neither shifted nor distorted by
+//! phase. The forward–backward magnitude is `|H|²`, maximally flat and monotonic; the design
+//! corner is placed at `f0 ≈ 1.39·f_cut` ([`design_corner_hz`], exact for the digital filter)
+//! so that the **complete** filter's gain at the cut-off is [`PASSBAND_GAIN_AT_CUTOFF`] =
+//! 0.995: the passband error is at most 0.5 % (at the cut-off; 0.004 % at `0.7·f_cut`, none at
+//! 0 Hz). Above the cut-off content is let through partly, on the safe side: 50 % at
+//! `1.39·f_cut`, 0.3 % (−50 dB) at `2·f_cut`. (Before issue 24 the complete filter was −3 dB at
+//! the cut-off, which took about 29 % off a mode sitting at the cut-off, as f3 does for the seed
+//! spans.) No mean removal: the caller passes the dynamic acceleration.
 
 use super::filter::SosFilter;
 use super::stats::peak_abs;
@@ -19,7 +23,10 @@ use super::{check_dt, check_positive, check_signal, Result, SignalError};
 /// Lowest cutoff of A2.4.4.2.1, Hz.
 pub const MIN_CUTOFF_HZ: f64 = 30.0;
 /// Butterworth order of one pass.
-pub const FILTER_ORDER: usize = 4;
+pub const FILTER_ORDER: usize = 8;
+
+/// Gain of the complete (forward–backward) filter at the cut-off: the passband's worst error.
+pub const PASSBAND_GAIN_AT_CUTOFF: f64 = 0.995;
 
 /// `max(30 Hz, 1.5·f1, f3)` (EN 1990 A2.4.4.2.1). `f3_hz` is the third vertical bending
 /// frequency if known (`None`: not considered).
@@ -36,7 +43,8 @@ pub fn cutoff_hz(f1_hz: f64, f3_hz: Option<f64>) -> Result<f64> {
     Ok(c)
 }
 
-/// Zero-phase low-pass with −3 dB at `cutoff_hz` (module docs).
+/// Zero-phase low-pass passing every frequency up to `cutoff_hz` (gain ≥
+/// [`PASSBAND_GAIN_AT_CUTOFF`]; module docs).
 ///
 /// # Errors
 /// Empty/non-finite input, invalid `dt_s` or cutoff,
@@ -57,15 +65,15 @@ pub fn lowpass_zero_phase(a_m_per_s2: &[f64], dt_s: f64, cutoff_hz: f64) -> Resu
     Ok(filter.filtfilt(a_m_per_s2))
 }
 
-/// Design corner `f0` of one pass such that the forward–backward digital filter is exactly
-/// −3 dB at `cutoff_hz`. The bilinear Butterworth prewarped at `f0` has
-/// `|H|² = 1/(1 + (tan(πf/fs)/tan(πf0/fs))^(2n))`, so
-/// `tan(πf0/fs) = tan(πf_cut/fs)/(√2 − 1)^(1/(2n))` (n = [`FILTER_ORDER`]); for
-/// `f_cut ≪ fs` this is `f0 ≈ 1.116·f_cut`.
+/// Design corner `f0` of one pass such that the forward–backward digital filter's gain at
+/// `cutoff_hz` is exactly `g` = [`PASSBAND_GAIN_AT_CUTOFF`]. The bilinear Butterworth
+/// prewarped at `f0` has `|H|² = 1/(1 + (tan(πf/fs)/tan(πf0/fs))^(2n))`, so
+/// `tan(πf0/fs) = tan(πf_cut/fs)/(1/g − 1)^(1/(2n))` (n = [`FILTER_ORDER`]); for
+/// `f_cut ≪ fs` this is `f0 ≈ 1.392·f_cut`.
 #[must_use]
 pub fn design_corner_hz(cutoff_hz: f64, fs_hz: f64) -> f64 {
     let pi = std::f64::consts::PI;
-    let r = (std::f64::consts::SQRT_2 - 1.0).powf(1.0 / (2 * FILTER_ORDER) as f64);
+    let r = (1.0 / PASSBAND_GAIN_AT_CUTOFF - 1.0).powf(1.0 / (2 * FILTER_ORDER) as f64);
     fs_hz / pi * ((pi * cutoff_hz / fs_hz).tan() / r).atan()
 }
 

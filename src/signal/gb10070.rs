@@ -110,3 +110,39 @@ pub fn vlz(a_m_per_s2: &[f64], dt_s: f64) -> Result<Vlz> {
         vlz_db: power_level_db(weighted_sum, a0_sq),
     })
 }
+
+/// Running VLz: the largest Z-weighted level over windows of `window_s` (GB 10071-88 uses the
+/// maximum reading with a 1-s time weighting per passage; a rectangular 1-s window here),
+/// dB re 1e-6 m/s².
+///
+/// The record is weighted in the frequency domain by the same band corrections as [`vlz`]
+/// (each 1/3-octave band of 1–80 Hz by its `W_i`, nothing outside 0.89–89.1 Hz), so that over
+/// the whole record the weighted mean square equals the band sum of [`vlz`] (Parseval); the
+/// running RMS of the weighted signal then gives the level of each window. A record shorter
+/// than the window is one window.
+///
+/// # Errors
+/// As [`vlz`]; an invalid `window_s`.
+pub fn vlz_max_running(a_m_per_s2: &[f64], dt_s: f64, window_s: f64) -> Result<f64> {
+    use super::spectrum::{apply_frequency_response, Extension};
+    // The checks of `vlz` (finite, long enough, sample rate).
+    vlz(&a_m_per_s2[..a_m_per_s2.len().min(4)], dt_s)?;
+    let bands = third_octave_bands(LOWEST_BAND, HIGHEST_BAND);
+    let centred = super::centred(a_m_per_s2);
+    let weighted = apply_frequency_response(&centred, dt_s, Extension::ZeroPadded, |f| {
+        let gain = bands
+            .iter()
+            .zip(Z_WEIGHT_1985_DB)
+            .find(|(b, _)| f >= b.lower_hz && f < b.upper_hz)
+            .map_or(0.0, |(_, w)| 10f64.powf(w / 20.0));
+        rustfft::num_complex::Complex64::new(gain, 0.0)
+    });
+    let n_w = super::stats::window_samples(dt_s, window_s)?;
+    let rms = if weighted.len() <= n_w {
+        super::stats::rms(&weighted)?
+    } else {
+        super::stats::max_running_rms(&weighted, dt_s, window_s)?
+    };
+    let a0 = REFERENCE_ACCELERATION_M_PER_S2;
+    Ok(power_level_db(rms * rms, a0 * a0))
+}

@@ -13,7 +13,8 @@
 //! profile variance is `σ² = ∫₀^∞ S_v(Ω) dΩ`. Reasons: track-geometry PSDs are measured and
 //! reported as one-sided engineering spectra over positive spatial frequency, and with this
 //! reading class 6 gives σ ≈ 1.4 mm over the 3–25 m wavelength band (σ ≈ 3.0 mm over
-//! 1–80 m), plausible for the best FRA class. The two-sided reading
+//! 1–80 m, 6.3 mm over the whole 1.524–304.8 m band the spectrum is stated for, most of it in
+//! the waves longer than 80 m), plausible for the best FRA class. The two-sided reading
 //! ([`PsdSidedness::TwoSided`], `σ² = ∫_{−∞}^{∞} S_v dΩ = 2∫₀^∞ S_v dΩ`) is selectable and
 //! gives √2 larger profiles. **Open point:** confirm against the FRA source before the
 //! choice is frozen.
@@ -134,9 +135,10 @@ pub struct IrregularityConfig {
     pub fra_class: u8,
     /// RNG seed for the phases.
     pub seed: u64,
-    /// Shortest wavelength, m; `0 < min < max`. Default 1 m.
+    /// Shortest wavelength, m; `0 < min < max`. Default 1.524 m (5 ft), the shortest the FRA
+    /// spectrum is stated for.
     pub min_wavelength_m: f64,
-    /// Longest wavelength, m. Default 80 m.
+    /// Longest wavelength, m. Default 304.8 m (1000 ft), the longest it is stated for.
     pub max_wavelength_m: f64,
     /// Number of cosines `N`, 1..=1_000_000. Default 2000.
     pub n_frequencies: usize,
@@ -147,16 +149,17 @@ pub struct IrregularityConfig {
 }
 
 impl Default for IrregularityConfig {
-    /// Class 6, seed 0, 1–80 m, 2000 cosines, 0.05 m spacing, one-sided. The 1–80 m band
-    /// covers the wavelengths that excite vehicles and short-span bridges at 10–110 m/s
-    /// (0.1–100 Hz); 0.05 m gives ≥ 20 samples per shortest wavelength (spline curvature
-    /// error ≈ 1 %).
+    /// Class 6, seed 0, 1.524–304.8 m, 2000 cosines, 0.05 m spacing, one-sided. The band is
+    /// the one the FRA spectrum is stated for (5–1000 ft; reference sheet §9): nothing is
+    /// added below 1.524 m, where the FRA fit has no basis (short-wave rail roughness and
+    /// corrugation need their own spectrum, e.g. ISO 3095 or a measured one). 0.05 m gives 30
+    /// samples per shortest wavelength (spline curvature error below 1 %).
     fn default() -> Self {
         Self {
             fra_class: 6,
             seed: 0,
-            min_wavelength_m: 1.0,
-            max_wavelength_m: 80.0,
+            min_wavelength_m: 1.524,
+            max_wavelength_m: 304.8,
             n_frequencies: 2000,
             dx_m: 0.05,
             sidedness: PsdSidedness::OneSided,

@@ -123,6 +123,13 @@ fn band_weighting(f_hz: f64, direction: Direction) -> f64 {
     }
 }
 
+/// Wz from the B-weighted RMS acceleration in m/s² (step 5 of the module docs):
+/// `4.42·a_w^0.3`.
+#[must_use]
+pub fn wz_from_weighted_rms(a_w_m_per_s2: f64) -> f64 {
+    SPERLING_CONSTANT * a_w_m_per_s2.powf(0.3)
+}
+
 /// B-weighted acceleration (steps 1–4 of the module docs), m/s².
 ///
 /// # Errors
@@ -206,7 +213,7 @@ pub fn sperling_wz_all(
     let index = |sum_sq: f64| {
         let aw = (sum_sq / (n as f64 * n as f64)).sqrt();
         SperlingIndex {
-            wz: SPERLING_CONSTANT * aw.powf(0.3),
+            wz: wz_from_weighted_rms(aw),
             weighted_rms_m_per_s2: aw,
         }
     };

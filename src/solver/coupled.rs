@@ -79,6 +79,9 @@ pub struct CoupledSystem<'a> {
     unit_inv: Vec<Vec<f64>>,
     /// Per unit: `C_v` (row-major, `n_u × n_u`).
     unit_damping: Vec<Vec<f64>>,
+    /// Rigid track before the running beam on which the train starts, m (0 unless set with
+    /// [`CoupledSystem::with_lead_in`]).
+    lead_in_m: f64,
     /// Per wheel: `A_v⁻¹·g_w` over its unit's DOFs.
     psi: Vec<Vec<f64>>,
     /// Per wheel: for each wheel of the same unit (by index into `consist.wheels`), `G_wl`.
@@ -177,6 +180,9 @@ impl SpdCapacitance {
 /// Accelerations recorded for one vehicle unit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UnitHistory {
+    /// Where the unit is in the train: the mean offset of its wheels behind the train front,
+    /// m (the windows of the comfort metrics follow it over the bridge).
+    pub position_offset_m: f64,
     /// Carbody (or sprung mass) vertical acceleration at its centre, m/s², positive down.
     pub carbody_centre_m_per_s2: Vec<f64>,
     /// Carbody acceleration above the rear bogie (coach only), m/s².
@@ -209,6 +215,8 @@ pub struct ContactLoss {
     pub time_s: f64,
     /// Wheel (axle) index, front first, from 0.
     pub axle: usize,
+    /// Where the axle was, m from the entry bearing.
+    pub x_m: f64,
     /// The (negative) contact force, N.
     pub contact_force_n: f64,
 }
@@ -226,12 +234,33 @@ pub struct CoupledResponse {
     pub rail_midspan_displacement_m: Option<Vec<f64>>,
     /// Per vehicle unit, front first.
     pub units: Vec<UnitHistory>,
-    /// Smallest contact force of each wheel over the run, N.
+    /// Smallest contact force of each wheel over the run while on the modelled track (the
+    /// running beam), N; its static load if it never was.
     pub min_contact_force_n: Vec<f64>,
-    /// Largest contact force of each wheel over the run, N.
+    /// Largest contact force of each wheel over the run while on the modelled track, N.
     pub max_contact_force_n: Vec<f64>,
-    /// First loss of contact, if any.
+    /// First loss of contact on the modelled track, if any.
     pub contact_loss: Option<ContactLoss>,
+    /// Static load of each wheel (axle), N: the Q₀ of the wheel-unloading ratio.
+    pub static_load_n: Vec<f64>,
+    /// Smallest contact force of each wheel while it is on the bridge or its transitions
+    /// (within [`super::record::BRIDGE_TRANSITION_M`] of a bearing), N; `+∞` if it never was.
+    pub min_contact_force_on_bridge_n: Vec<f64>,
+    /// Smallest contact force of each wheel while it is on the plain track of the approaches
+    /// (on the running beam, off the bridge and its transitions), N; `+∞` if it never was.
+    /// Rigid ground (the lead-in) is in neither this nor the bridge's value.
+    pub min_contact_force_off_bridge_n: Vec<f64>,
+    /// First loss of contact on the bridge or its transitions, if any.
+    pub contact_loss_on_bridge: Option<ContactLoss>,
+    /// The whole deck: extremes of every node, acceleration histories.
+    pub deck: super::record::DeckRecord,
+    /// Train speed, m/s.
+    pub speed_m_per_s: f64,
+    /// Position of the train front (the reference of the wheel offsets) at t = 0, m from the
+    /// entry bearing; at time t it is `front_start_x_m + speed·t`.
+    pub front_start_x_m: f64,
+    /// The bridge between its end bearings, m from the entry bearing.
+    pub bridge_extent_m: (f64, f64),
     /// Counters.
     pub stats: Stats,
 }
@@ -480,6 +509,7 @@ impl<'a> CoupledSystem<'a> {
             psi: psi.iter().map(|p| p.as_slice().to_vec()).collect(),
             g_same,
             spd,
+            lead_in_m: 0.0,
         })
     }
 
@@ -535,8 +565,23 @@ impl<'a> CoupledSystem<'a> {
         })
     }
 
+    /// The same system with the train starting `lead_in_m` before the running beam (on rigid
+    /// ground over the profile there; see [`super::IRREGULARITY_LEAD_IN_M`]).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for a negative or non-finite length.
+    pub fn with_lead_in(mut self, lead_in_m: f64) -> Result<Self> {
+        if !(lead_in_m.is_finite() && lead_in_m >= 0.0) {
+            return Err(Error::Usage(format!(
+                "lead-in must be a non-negative number of m, got {lead_in_m}"
+            )));
+        }
+        self.lead_in_m = lead_in_m;
+        Ok(self)
+    }
+
     /// Runs the consist across the structure at constant `speed_m_per_s` over `profile`.
-    /// The first wheel starts at the entry end of the running beam with the whole train at
+    /// The first wheel starts at the entry end of the running beam (or the lead-in before it) with the whole train at
     /// rest relative to static equilibrium; the run ends [`super::free_vibration_tail_s`]
     /// after the last wheel has left the running beam.
     ///
@@ -623,7 +668,7 @@ impl<'a> CoupledSystem<'a> {
             .iter()
             .map(|w| w.offset_m)
             .fold(0.0, f64::max);
-        let front0 = x0 + first;
+        let front0 = x0 + first - self.lead_in_m;
         let t_exit = (x1 + last - front0) / speed_m_per_s;
         let steps = super::run_steps(t_exit, s.f1_hz, dt);
 
@@ -651,13 +696,21 @@ impl<'a> CoupledSystem<'a> {
         let mut units: Vec<UnitHistory> = consist
             .units
             .iter()
-            .map(|unit| {
+            .enumerate()
+            .map(|(ui, unit)| {
                 let coach = matches!(unit.kind, UnitKind::Coach { .. });
                 let k = if coach { cap } else { 0 };
                 let (kb, kd) = if all { (k, cap) } else { (0, 0) };
+                let offsets: Vec<f64> = consist
+                    .wheels
+                    .iter()
+                    .filter(|w| w.unit == ui)
+                    .map(|w| w.offset_m)
+                    .collect();
                 // At their full lengths, written in place (an indexed store a value instead of
                 // a push's length update).
                 UnitHistory {
+                    position_offset_m: offsets.iter().sum::<f64>() / offsets.len().max(1) as f64,
                     carbody_centre_m_per_s2: vec![0.0; cap],
                     carbody_rear_m_per_s2: vec![0.0; k],
                     carbody_front_m_per_s2: vec![0.0; k],
@@ -670,6 +723,16 @@ impl<'a> CoupledSystem<'a> {
         let mut min_p = static_loads.clone();
         let mut max_p = static_loads.clone();
         let mut loss: Option<ContactLoss> = None;
+        let bridge = (0.0, s.span_m);
+        let window = (
+            bridge.0 - super::record::BRIDGE_TRANSITION_M,
+            bridge.1 + super::record::BRIDGE_TRANSITION_M,
+        );
+        let offsets: Vec<f64> = consist.wheels.iter().map(|w| w.offset_m).collect();
+        let mut min_on_bridge = vec![f64::INFINITY; nw];
+        let mut min_off_bridge = vec![f64::INFINITY; nw];
+        let mut loss_on_bridge: Option<ContactLoss> = None;
+        let mut deck_rec = super::record::DeckRecorder::new(&s.deck, cap);
         let record = |units: &mut Vec<UnitHistory>, t: usize, q: &[f64], qdd: &[f64]| {
             for (h, unit) in units.iter_mut().zip(&consist.units) {
                 let o = unit.dof_offset;
@@ -692,6 +755,7 @@ impl<'a> CoupledSystem<'a> {
         if let Some(r) = rail_disp.as_mut() {
             r.push(0.0);
         }
+        deck_rec.push(&vec![0.0; n], |_| 0.0);
         record(&mut units, 0, &q, &qdd);
 
         // Predictors of the first step (the structure starts at rest, so its stay zero).
@@ -713,9 +777,10 @@ impl<'a> CoupledSystem<'a> {
                 },
             );
             let (u, interior) = (&ws.u_new[pad..pad + n], pad..pad + n);
-            // The deck's midspan acceleration ẍ₊ = a0·x₊ − ũa (see `advance_predictors`),
-            // from the predictors before they move on.
+            // The deck's accelerations ẍ₊ = a0·x₊ − ũa (see `advance_predictors`), from the
+            // predictors before they move on.
             let a_mid = deck_probe.value_with(|i| c.a0 * u[i] - ua[pad + i]);
+            deck_rec.push(u, |i| c.a0 * u[i] - ua[pad + i]);
             advance_predictors(&c, u, [&mut ua[interior.clone()], &mut uv[interior]]);
             advance(
                 &c,
@@ -754,23 +819,73 @@ impl<'a> CoupledSystem<'a> {
                     cause,
                 });
             }
-            // The extremes in one pass without branches (it vectorises); the first tensile
-            // contact is looked for only when there is one.
-            for ((lo, hi), &p) in min_p.iter_mut().zip(&mut max_p).zip(&ws.forces) {
-                *lo = lo.min(p);
-                *hi = hi.max(p);
+            // The extremes in one pass (selects, no branches), over the wheels on the
+            // modelled track: a wheel on the rigid ground of the lead-in meets the
+            // irregularity on its contact spring alone, with no track compliance, which
+            // makes its force a device of the start, not a result (`docs/model.md` §8); the
+            // first tensile contact is looked for only when there is one.
+            let front = front0 + speed_m_per_s * t;
+            let on_track = |o: f64| {
+                let x = front - o;
+                x >= x0 && x <= x1
+            };
+            for (((lo, hi), &p), &o) in min_p
+                .iter_mut()
+                .zip(&mut max_p)
+                .zip(&ws.forces)
+                .zip(&offsets)
+            {
+                let on = on_track(o);
+                *lo = if on { lo.min(p) } else { *lo };
+                *hi = if on { hi.max(p) } else { *hi };
             }
-            let tensile = ws.forces.iter().fold(false, |any, &p| any | (p < 0.0));
-            if tensile && loss.is_none() {
-                loss = ws
-                    .forces
-                    .iter()
-                    .position(|&p| p < 0.0)
-                    .map(|axle| ContactLoss {
-                        time_s: t,
-                        axle,
-                        contact_force_n: ws.forces[axle],
-                    });
+            // The wheels on the bridge or its transitions.
+            for (((on, off), &p), &o) in min_on_bridge
+                .iter_mut()
+                .zip(min_off_bridge.iter_mut())
+                .zip(&ws.forces)
+                .zip(&offsets)
+            {
+                let x = front - o;
+                if x >= window.0 && x <= window.1 {
+                    *on = on.min(p);
+                } else if x >= x0 && x <= x1 {
+                    // The modelled approach track (rail on its foundation); not the rigid
+                    // ground of the lead-in, where a wheel on its contact spring meets the
+                    // irregularity with no track compliance (a device to start the run, not
+                    // a track).
+                    *off = off.min(p);
+                }
+            }
+            let tensile = ws
+                .forces
+                .iter()
+                .zip(&offsets)
+                .fold(false, |any, (&p, &o)| any | (p < 0.0 && on_track(o)));
+            if tensile {
+                let lost = |on_bridge: bool| {
+                    ws.forces
+                        .iter()
+                        .zip(&offsets)
+                        .position(|(&p, &o)| {
+                            let x = front - o;
+                            p < 0.0
+                                && on_track(o)
+                                && (!on_bridge || (x >= window.0 && x <= window.1))
+                        })
+                        .map(|axle| ContactLoss {
+                            time_s: t,
+                            axle,
+                            x_m: front - offsets[axle],
+                            contact_force_n: ws.forces[axle],
+                        })
+                };
+                if loss.is_none() {
+                    loss = lost(false);
+                }
+                if loss_on_bridge.is_none() {
+                    loss_on_bridge = lost(true);
+                }
             }
             disp.push(d);
             acc.push(a_mid);
@@ -788,6 +903,14 @@ impl<'a> CoupledSystem<'a> {
             min_contact_force_n: min_p,
             max_contact_force_n: max_p,
             contact_loss: loss,
+            static_load_n: static_loads,
+            min_contact_force_on_bridge_n: min_on_bridge,
+            min_contact_force_off_bridge_n: min_off_bridge,
+            contact_loss_on_bridge: loss_on_bridge,
+            deck: deck_rec.finish(),
+            speed_m_per_s,
+            front_start_x_m: front0,
+            bridge_extent_m: bridge,
             stats: Stats {
                 steps,
                 structure_dofs: n,

@@ -8,6 +8,7 @@
 pub mod coupled;
 pub mod moving_force;
 pub mod profile;
+pub mod record;
 pub mod static_ref;
 pub mod vehicle;
 
@@ -135,4 +136,80 @@ pub const MIN_RECORD_S: f64 = 1.1;
 pub fn run_steps(t_exit_s: f64, f1_hz: f64, dt_s: f64) -> usize {
     let total = (t_exit_s + free_vibration_tail_s(f1_hz)).max(MIN_RECORD_S);
     (total / dt_s).ceil() as usize
+}
+
+/// Length of rigid track over which an irregular run's train meets the irregularity, m: the
+/// train starts in static equilibrium on smooth rigid ground this far before the running
+/// beam (front wheel at `x0 − lead`), and the profile is faded in over the whole lead with a
+/// raised cosine (`w = ½(1 − cos πs/L)`); past the lead it is applied unchanged to the end of
+/// the run, with no fade-out. Why: a fade-in over a few metres on the running beam itself
+/// is a short ramp of the long waves (the FRA band reaches 304.8 m, amplitudes of
+/// centimetres), a transient the carbody (≈ 1 Hz, ζ ≈ 0.2: decay time 1/(ζω) ≈ 0.8 s) still
+/// carries onto the bridge, so a comfort value depended on how much track was modelled. Over
+/// 60 m the ramp's curvature, ≈ A·π²/(2·60²) = 1.4e-3·A per m², is of the order of the 300 m
+/// wave's own (A·(2π/300)² = 4.4e-4·A), and at the seed study's speeds the transient has
+/// 0.7–2 s to decay before the first coach reaches the comfort window (bridge ± 20 m). The
+/// steps cost ≈ 20 % more for a 240 m train; the test `wz_moves_little_when_the_approach_
+/// doubles` (tests/it/comfort_window.rs) is the evidence.
+pub const IRREGULARITY_LEAD_IN_M: f64 = 60.0;
+
+/// Samples per period of the highest frequency that matters, in the time-step rule
+/// ([`time_step_for`]). Newmark's average-acceleration rule errs on a period by about
+/// (ω·dt)²/12, 0.8 % at 20 samples a period; measured on the seed study's 19.4 m span at
+/// 70 m/s (f_cut = f3 = 90.7 Hz), the filtered deck acceleration moves by 6.3 % from
+/// dt = 1 ms (11 samples) to 0.5 ms and by 0.7 % from 0.5 to 0.25 ms (22 → 44 samples).
+pub const SAMPLES_PER_PERIOD: f64 = 20.0;
+
+/// The time step of one run (issue 24/29 time-step rule; `docs/model.md` §8):
+/// `dt = dt_max / k`, k the smallest integer with `dt ≤ 1/(N·f_max)`, N =
+/// [`SAMPLES_PER_PERIOD`], where `f_max` is the highest frequency that matters at that
+/// speed: the EN 1990 A2 deck filter's cut-off `f_cut` = max(30 Hz, 1.5·f1, f3) (the deck
+/// acceleration is evaluated up to it), and with an irregularity the frequency at which the
+/// shortest wavelength passes the wheels, `v/λ_min`. Vehicle modes (bodies ≤ 10 Hz; the
+/// wheelset on its contact spring near 1 kHz, which Newmark integrates stably and which the
+/// 1.524 m irregularity band excites little: the minimum contact force moved 0.4 % from 1 to
+/// 0.5 ms in the same run) do not enter. `dt_max` is the inventory's `[analysis] dt_s` (an
+/// upper bound) and integer division keeps dt an exact fraction of it. Returns `(dt, k, f_max)`.
+#[must_use]
+pub fn time_step_for(
+    dt_max_s: f64,
+    f_cut_hz: f64,
+    speed_m_per_s: f64,
+    lambda_min_m: Option<f64>,
+) -> (f64, u32, f64) {
+    let f_max = lambda_min_m.map_or(f_cut_hz, |l| f_cut_hz.max(speed_m_per_s / l));
+    let k = (dt_max_s * SAMPLES_PER_PERIOD * f_max - 1e-9)
+        .ceil()
+        .max(1.0);
+    // Bounded by the inventory's limits (dt ≥ 1e-6 s): k ≤ 50,000 for any dt_max ≤ 0.05 s.
+    let k = k.min(50_000.0) as u32;
+    (dt_max_s / f64::from(k), k, f_max)
+}
+
+#[cfg(test)]
+mod time_step_tests {
+    use super::*;
+
+    /// The seed spans: f_cut = f3 = 90.7, 70.9, 58.3 Hz → 1/(20·f) = 0.55, 0.71, 0.86 ms →
+    /// 1 ms / 2 for all three. A span with f_cut = 30 Hz at 100 m/s over 1.524 m waves:
+    /// 65.6 Hz → 0.76 ms → 1 ms / 2; at 20 m/s (13 Hz) the cut-off governs: 1/(20·30 Hz) =
+    /// 1.67 ms ≥ 1 ms → 1 ms.
+    #[test]
+    fn the_rule_by_hand() {
+        for f in [90.67, 70.91, 58.32] {
+            assert_eq!(time_step_for(1e-3, f, 40.0, Some(1.524)).1, 2);
+        }
+        assert_eq!(
+            time_step_for(1e-3, 30.0, 20.0, Some(1.524)),
+            (1e-3, 1, 30.0)
+        );
+        let (dt, k, f) = time_step_for(1e-3, 30.0, 100.0, Some(1.524));
+        assert!((f - 100.0 / 1.524).abs() < 1e-12);
+        assert_eq!((k, dt), (2, 5e-4));
+        // 20 samples a period exactly: no extra halving for rounding.
+        assert_eq!(time_step_for(1e-3, 50.0, 1.0, None).1, 1);
+        assert_eq!(time_step_for(1e-3, 50.01, 1.0, None).1, 2);
+        // Without irregularity the speed does not matter.
+        assert_eq!(time_step_for(1e-3, 40.0, 300.0, None).1, 1);
+    }
 }

@@ -126,8 +126,10 @@ fn run_portable(
     let mut tmp = vec![0.0; n];
     let mut disp = Vec::with_capacity(steps + 1);
     let mut acc = Vec::with_capacity(steps + 1);
+    let mut deck = super::record::DeckRecorder::new(&structure.deck, steps + 1);
     disp.push(structure.deck_midspan(&u));
     acc.push(structure.deck_midspan(&a));
+    deck.push(&u, |i| a[i]);
     for step in 1..=steps {
         let t = step as f64 * dt;
         axle_loads(structure, axles, front0 + speed_m_per_s * t, &mut f);
@@ -159,6 +161,7 @@ fn run_portable(
         }
         disp.push(d);
         acc.push(structure.deck_midspan(&a));
+        deck.push(&u, |i| a[i]);
     }
     // Constant forces: every "contact force" is its axle load, and nothing ever lifts.
     let loads: Vec<f64> = axles.iter().map(|a| a.load_n).collect();
@@ -169,8 +172,16 @@ fn run_portable(
         rail_midspan_displacement_m: None,
         units: Vec::new(),
         min_contact_force_n: loads.clone(),
-        max_contact_force_n: loads,
+        max_contact_force_n: loads.clone(),
         contact_loss: None,
+        min_contact_force_on_bridge_n: loads.clone(),
+        min_contact_force_off_bridge_n: loads.clone(),
+        static_load_n: loads,
+        contact_loss_on_bridge: None,
+        deck: deck.finish(),
+        speed_m_per_s,
+        front_start_x_m: front0,
+        bridge_extent_m: (0.0, structure.span_m),
         stats: Stats {
             steps,
             structure_dofs: n,

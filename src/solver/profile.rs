@@ -91,8 +91,8 @@ impl RailProfile for crate::signal::profile::Profile {
 }
 
 /// A profile faded in and out with raised-cosine tapers inside `[start_m, end_m]` and zero
-/// outside: irregularity lives on the modelled track only, and a train that starts in static
-/// equilibrium on smooth rigid ground meets it gradually.
+/// outside, so that a train that starts in static equilibrium on smooth rigid ground meets it
+/// gradually. `end_m` may be `f64::INFINITY` (a fade-in only).
 #[derive(Clone, Copy)]
 pub struct Windowed<'a> {
     /// The underlying profile.

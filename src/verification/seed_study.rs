@@ -159,7 +159,7 @@ fn series(b: &BridgeResult) -> Vec<(String, Vec<Point>)> {
             acc: r.max_deck_acceleration_m_per_s2.unwrap_or(f64::NAN),
             acc_filt: m.map_or(f64::NAN, |m| m.deck_acceleration_filtered_m_per_s2),
             vlz: m.map_or(f64::NAN, |m| m.gb10070_vlz_db),
-            wk: m.map_or(f64::NAN, |m| m.iso2631_wk_level_db),
+            wk: m.map_or(f64::NAN, |m| m.deck_iso2631_wk_level_db),
             wz: m.and_then(|m| m.sperling_wz).unwrap_or(f64::NAN),
             contact_lost: r.status == "contact_lost",
         };

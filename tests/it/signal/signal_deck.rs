@@ -1,14 +1,15 @@
 //! EN 1990 A2.4.4.2.1 deck acceleration.
 //!
 //! Source of reference values: reference sheet §3 (cutoff = greatest of 30 Hz, 1.5·f1, f3);
-//! Butterworth magnitude `|H|² = 1/(1 + (f/f0)^8)` of the forward–backward 4th-order filter.
+//! Butterworth magnitude `|H|² = 1/(1 + (f/f0)^16)` of the forward–backward 8th-order filter,
+//! its corner placed so that the complete filter passes the cut-off at 0.995.
 //! TEST GOAL: a 10 Hz sinusoid plus 200 Hz content gives the 10 Hz amplitude after
-//! filtering; the cutoff logic picks the right branch; the complete filter is −3 dB at the
-//! cutoff.
-//! Tolerances: 2 % on the peak (the brief; the filter's passband loss at 10 Hz is 0.01 %,
-//! the 200 Hz residue is < 0.1 % of its amplitude); 0.5 % on the −3 dB gain (bilinear
-//! design corner is computed from the digital response, so only rounding and the
-//! finite record remain).
+//! filtering; the cutoff logic picks the right branch; the complete filter passes every
+//! frequency up to the cut-off (issue 24: gain at the cut-off within 1 % of 1) and stops
+//! twice the cut-off.
+//! Tolerances: 2 % on the peak (the brief; the filter's passband loss at 10 Hz is below 1e-6,
+//! the 200 Hz residue is < 0.1 % of its amplitude); the gain at the cut-off within 1 % of 1
+//! (the issue; the design value is 0.995, only rounding and the finite record remain).
 
 use super::common;
 
@@ -54,12 +55,20 @@ fn cutoff_selection() {
 }
 
 #[test]
-fn complete_filter_is_minus_3_db_at_the_cutoff() {
+fn complete_filter_passes_the_cutoff_and_stops_twice_it() {
     let n = 20_000;
+    let gain_at = |f: f64, cut: f64| {
+        let y = lowpass_zero_phase(&sine(1.0, f, 0.0, DT, n), DT, cut).unwrap();
+        rms(&y[2000..18_000]).unwrap() * 2f64.sqrt()
+    };
     for cut in [30.0, 45.0, 80.0] {
-        let y = lowpass_zero_phase(&sine(1.0, cut, 0.0, DT, n), DT, cut).unwrap();
-        let gain = rms(&y[2000..18_000]).unwrap() * 2f64.sqrt();
-        assert_rel(gain, 0.5f64.sqrt(), 0.005, &format!("gain at {cut} Hz"));
+        let g = gain_at(cut, cut);
+        assert!((g - 1.0).abs() < 0.01, "gain at the cut-off {cut} Hz: {g}");
+        assert_rel(g, 0.995, 0.002, &format!("design gain at {cut} Hz"));
+        // Flat below: at 0.7·f_cut the loss is under 0.1 %.
+        assert!((gain_at(0.7 * cut, cut) - 1.0).abs() < 1e-3);
+        // Stopped above: twice the cut-off is below −40 dB.
+        assert!(gain_at(2.0 * cut, cut) < 0.01, "gain at {} Hz", 2.0 * cut);
     }
 }
 

@@ -85,7 +85,7 @@ fn generated_psd_matches_target_over_the_band() {
         (0.4, 0.8),
         (0.8, 1.6),
         (1.6, 3.2),
-        (3.2, 6.0),
+        (3.2, 4.0),
     ] {
         let measured: f64 = freq
             .iter()
@@ -115,12 +115,21 @@ fn rms_matches_band_integral() {
         let target = cfg.target_variance_m2().unwrap().sqrt();
         assert_rel(prof.rms_m(), target, 0.005, &format!("RMS {sidedness:?}"));
     }
-    // Class 6, 1–80 m, one-sided: σ ≈ 3.0 mm (module docs).
+    // Class 6 over the default band 1.524–304.8 m, one-sided: by hand, with the antiderivative
+    // of Ω_c²/(Ω²(Ω² + Ω_c²)) = 1/Ω² − 1/(Ω² + Ω_c²), i.e. −1/Ω − atan(Ω/Ω_c)/Ω_c, and the
+    // class 6 constants A_v = 0.0339 cm²·rad/m, Ω_c = 0.8245 rad/m, k = 0.25 (reference sheet
+    // §9): σ² = 0.25·3.39e-6·46.66 m², σ = 6.29 mm (module docs). Tolerance 1e-9 relative:
+    // the same closed form evaluated by the library.
+    let (w1, w2) = (2.0 * PI / 304.8, 2.0 * PI / 1.524);
+    let wc = 0.8245_f64;
+    let anti = |w: f64| -1.0 / w - (w / wc).atan() / wc;
+    let by_hand = (0.25 * 0.0339e-4 * (anti(w2) - anti(w1))).sqrt();
     let s = IrregularityConfig::default()
         .target_variance_m2()
         .unwrap()
         .sqrt();
-    assert!((s - 3.0e-3).abs() < 0.1e-3, "class 6 σ = {s}");
+    assert_rel(s, by_hand, 1e-9, "class 6 σ over 1.524–304.8 m");
+    assert!((s - 6.29e-3).abs() < 0.01e-3, "class 6 σ = {s}");
 }
 
 #[test]
@@ -145,9 +154,13 @@ fn seeds_are_reproducible_and_distinct() {
 fn golden_values_are_platform_independent() {
     // Produced with libm + ChaCha8 + IEEE mul/add only; any change in these bits means the
     // synthesis is no longer portable (or was changed on purpose: update and say why).
+    // The band the bits were taken with (the default until 2026-12), pinned so that a change
+    // of default band does not read as a portability failure.
     let cfg = IrregularityConfig {
         seed: 7,
         n_frequencies: 64,
+        min_wavelength_m: 1.0,
+        max_wavelength_m: 80.0,
         ..IrregularityConfig::default()
     };
     let p = generate_profile(&cfg, 0.0, 10.0).unwrap();
