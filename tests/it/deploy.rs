@@ -122,15 +122,14 @@ fn claim_at_workdir<'a>(job: &'a Yaml, file: &str) -> (&'a str, &'a str) {
          and parts/ are relative to it)"
     );
     let volume = str_at(mount, file, "name");
-    let volumes = at(job, file, "spec.template.spec.volumes").as_vec().unwrap();
+    let volumes = at(job, file, "spec.template.spec.volumes")
+        .as_vec()
+        .unwrap();
     let v = volumes
         .iter()
         .find(|v| v["name"].as_str() == Some(volume))
         .unwrap_or_else(|| panic!("{file}: no volume {volume}"));
-    (
-        workdir,
-        str_at(v, file, "persistentVolumeClaim.claimName"),
-    )
+    (workdir, str_at(v, file, "persistentVolumeClaim.claimName"))
 }
 
 /// The word after `flag` in a shell command line.
@@ -176,7 +175,10 @@ fn kubernetes_manifests_are_consistent_with_each_other_and_the_binary() {
     );
     // Kubernetes sets the index; spancheck reads that variable (and Slurm's first).
     assert_eq!(spancheck::shard::KUBERNETES_ENV, "JOB_COMPLETION_INDEX");
-    for var in [spancheck::shard::KUBERNETES_ENV, spancheck::shard::SLURM_ENV] {
+    for var in [
+        spancheck::shard::KUBERNETES_ENV,
+        spancheck::shard::SLURM_ENV,
+    ] {
         assert!(
             !names.iter().any(|n| n == var),
             "{f}: env sets {var}: every pod would run the same shard"
@@ -214,10 +216,12 @@ fn kubernetes_manifests_are_consistent_with_each_other_and_the_binary() {
         .as_vec()
         .unwrap();
     assert!(
-        rules.iter().any(|r| r["action"].as_str() == Some("FailIndex")
-            && r["onExitCodes"]["containerName"].as_str() == Some(name)
-            && r["onExitCodes"]["operator"].as_str() == Some("In")
-            && strings(&r["onExitCodes"]["values"], f, "values").contains(&"2".to_string())),
+        rules
+            .iter()
+            .any(|r| r["action"].as_str() == Some("FailIndex")
+                && r["onExitCodes"]["containerName"].as_str() == Some(name)
+                && r["onExitCodes"]["operator"].as_str() == Some("In")
+                && strings(&r["onExitCodes"]["values"], f, "values").contains(&"2".to_string())),
         "{f}: no FailIndex rule on exit code 2 of container {name}"
     );
 
