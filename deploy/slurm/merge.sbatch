@@ -21,8 +21,9 @@
 #   --mem                    merge holds every result in memory and writes results.json in
 #                            one piece: roughly 2-3 times the sum of the partial files
 #                            (docs/scale-out.md, "Memory").
-#   --time                   merge reads and writes files only: 11 ms for the 14 bridges of
-#                            the CI test; minutes for tens of thousands of bridges.
+#   --time                   measured for the 14 bridges of the CI test (63 runs): 0.14 s with
+#                            --format json, 1.9 s of CPU with json,html (the HTML report's
+#                            figures); it grows with the number of bridges and runs.
 #
 #SBATCH --job-name=spancheck-merge
 #SBATCH --cpus-per-task=1
