@@ -21,7 +21,7 @@
 #                            independent, so more cores per shard and fewer shards are as good
 #                            as the reverse while every shard has many more runs than threads.
 #   --mem                    a shard holds its bridges' results: measured peak RSS 19 MB for
-#                            a shard of 20 runs, 51 MB for 638 runs (the illustrative network's
+#                            a shard of 15 runs, 51 MB for 638 runs (the illustrative network's
 #                            whole sweep in one shard), i.e. about 20 MB + 50 kB per run.
 #   --time                   from the estimate every shard prints on stderr ("shard K/N: ...
 #                            estimated S s on one thread") divided by the cores, plus margin
