@@ -5,9 +5,9 @@ use std::path::Path;
 use spancheck::codes::{check_dir, load_dir, run_check, run_list, Context, Metrics, Quantity};
 
 /// Counts of the shipped tables; update when rules or examples are added.
-const FILES: usize = 10;
-const RULES: usize = 46;
-const EXAMPLES: usize = 87;
+const FILES: usize = 13;
+const RULES: usize = 50;
+const EXAMPLES: usize = 91;
 
 #[test]
 fn shipped_tables_check_clean() {

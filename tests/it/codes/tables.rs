@@ -52,6 +52,21 @@ fn sperling() {
     run("sperling");
 }
 
+#[test]
+fn tb10621_2014() {
+    run("tb10621-2014");
+}
+
+#[test]
+fn gbt5599_2019() {
+    run("gbt5599-2019");
+}
+
+#[test]
+fn fra_49cfr238_appc() {
+    run("fra-49cfr238-appc");
+}
+
 /// Every shipped table has a fixture, and every fixture a table.
 #[test]
 fn every_table_has_a_fixture() {
