@@ -129,7 +129,7 @@ fn repo_paths_exist() {
 fn codes_check_passes_on_the_shipped_tables_and_fails_on_an_edited_limit() {
     let (code, out, err) = spancheck(&["codes", "check", "codes"]);
     assert_eq!(code, 0, "{out}{err}");
-    assert!(out.contains("checked 10 files"), "{out}");
+    assert!(out.contains("checked 13 files"), "{out}");
     assert!(out.contains("all examples hold"), "{out}");
     // A copy of codes/ with the RDSO CDA limit edited: exit 1 naming the rule.
     let dir = tempfile::tempdir().unwrap();
