@@ -49,8 +49,7 @@ use crate::error::{Error, Result};
 use crate::fe::{modes, Structure};
 use crate::metrics::{self, RunMetrics};
 use crate::model::{Bridge, Inventory};
-use crate::signal::irregularity::{generate_profile, IrregularityConfig};
-use crate::signal::profile::Profile;
+use crate::signal::irregularity::{Irregularity, IrregularityConfig};
 use crate::signal::resonance;
 use crate::simulate::{pick_train, windowed};
 use crate::solver::coupled::{CoupledResponse, CoupledSystem, Histories};
@@ -754,16 +753,19 @@ impl<'i> SweepPlan<'i> {
         inv: &Inventory,
         s: &Structure,
         seed: Option<u64>,
-    ) -> Result<Option<Profile>> {
+    ) -> Result<Option<Irregularity>> {
         match (inv.sweep.irregularity_class, seed) {
             (Some(class), Some(seed)) => {
-                let (a, b) = crate::simulate::profile_extent(s, self.axle_spread_m());
                 let cfg = IrregularityConfig {
                     fra_class: class,
                     seed,
                     ..IrregularityConfig::default()
                 };
-                Ok(Some(generate_profile(&cfg, a, b)?))
+                Ok(Some(crate::simulate::irregularity(
+                    &cfg,
+                    s,
+                    self.axle_spread_m(),
+                )?))
             }
             _ => Ok(None),
         }
@@ -815,7 +817,7 @@ impl<'i> SweepPlan<'i> {
         &self,
         s: &Structure,
         sys: Option<&CoupledSystem<'_>>,
-        profile: Option<&Profile>,
+        profile: Option<&Irregularity>,
         track: &str,
         v: f64,
         seed: Option<u64>,
@@ -962,12 +964,12 @@ pub fn assess(
         .iter()
         .flat_map(|&(bi, ti)| seeds.iter().flatten().map(move |&k| (bi, ti, k)))
         .collect();
-    let generated: Vec<Option<Profile>> = in_order(
+    let generated: Vec<Option<Irregularity>> = in_order(
         keys.par_iter()
             .map(|&(bi, ti, seed)| plan.profile(inv, &structures[bi][ti], Some(seed)))
             .collect(),
     )?;
-    let profiles: BTreeMap<(usize, usize, u64), Profile> = keys
+    let profiles: BTreeMap<(usize, usize, u64), Irregularity> = keys
         .into_iter()
         .zip(generated)
         .filter_map(|(k, p)| p.map(|p| (k, p)))

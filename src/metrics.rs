@@ -11,10 +11,11 @@
 //!   and evaluated over the window in which the coach is on the bridge plus
 //!   [`COMFORT_WINDOW_EXTENSION_M`] either side: Sperling Wz, ISO 2631-1 a_w, MTVV (1-s running
 //!   RMS, maximum) and VDV; the worst coach is reported. The peak carbody acceleration (EN 1990
-//!   A2.4.4.3 bᵥ: centre and above both bogies) is taken over the same windows. A window that
-//!   does not depend on how much track was modelled makes the comfort values independent of the
-//!   approach length (a whole-run RMS was diluted by approach, train length and tail: 24 % on
-//!   Wz between 20 and 60 m of approach).
+//!   A2.4.4.3 bᵥ: centre and above both bogies) is taken over the same windows. A window fixed
+//!   to the bridge removes the dilution of a whole-run RMS by approach, train length and tail
+//!   (24 % on Wz between 20 and 60 m of approach). It does not remove the carbody's memory of
+//!   how the modelled track began: Wz still moves by 2–15 % when the approach doubles
+//!   (`docs/model.md` §13.8, open).
 //! * **The deck at midspan, with the standards' running windows** → environmental levels: FTA
 //!   Lv, the largest 1-s running RMS velocity level; GB 10070 VLz, the largest 1-s running
 //!   Z-weighted level (GB 10071's maximum reading per passage); the FTA 1/3-octave spectrum of

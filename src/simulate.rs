@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::fe::Structure;
 use crate::metrics::{self, RunMetrics};
 use crate::model::{Bridge, Inventory, TrackClass, Train};
-use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+use crate::signal::irregularity::{generate_irregularity, Irregularity, IrregularityConfig};
 use crate::solver::coupled::{ContactLoss, CoupledResponse, CoupledSystem};
 use crate::solver::profile::{RailProfile, Smooth, Windowed};
 use crate::solver::vehicle::{Consist, VehicleModel};
@@ -220,20 +220,62 @@ pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a
     }
 }
 
-/// The irregularity as applied: zero up to the lead-in before the running beam, faded in
-/// over the whole lead [`crate::solver::IRREGULARITY_LEAD_IN_M`] with a raised cosine, then
-/// unchanged to the end of the run (no fade-out). The run must start its train at the lead
-/// ([`CoupledSystem::with_lead_in`]).
-#[must_use]
-pub fn windowed<'p>(structure: &Structure, profile: &'p dyn RailProfile) -> Windowed<'p> {
-    let (x0, _) = structure.running_beam().extent();
-    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
-    Windowed {
-        inner: profile,
-        start_m: x0 - lead,
-        end_m: f64::INFINITY,
-        taper_m: lead,
+/// The irregularity as a run applies it (`docs/model.md` §5): the long-wave part
+/// (λ ≥ [`crate::solver::IRREGULARITY_SPLIT_WAVELENGTH_M`]) faded in with a raised cosine over
+/// the whole lead-in [`crate::solver::IRREGULARITY_LEAD_IN_M`] before the running beam, the
+/// short-wave part over the first [`crate::fe::TRANSITION_LENGTH_M`] of the running beam (a
+/// quarter of its length if shorter); both unchanged from there to the end of the run, with no
+/// fade-out. The run must start its train at the lead ([`CoupledSystem::with_lead_in`]).
+pub struct Applied<'p> {
+    long: Windowed<'p>,
+    short: Windowed<'p>,
+}
+
+impl RailProfile for Applied<'_> {
+    fn at(&self, x_m: f64) -> crate::solver::profile::ProfileSample {
+        crate::solver::profile::Sum(&self.long, &self.short).at(x_m)
     }
+}
+
+/// The irregularity `irr` applied on `structure` ([`Applied`]).
+#[must_use]
+pub fn windowed<'p>(structure: &Structure, irr: &'p Irregularity) -> Applied<'p> {
+    let (x0, x1) = structure.running_beam().extent();
+    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
+    Applied {
+        long: Windowed {
+            inner: &irr.long,
+            start_m: x0 - lead,
+            end_m: f64::INFINITY,
+            taper_m: lead,
+        },
+        short: Windowed {
+            inner: &irr.short,
+            start_m: x0,
+            end_m: f64::INFINITY,
+            taper_m: crate::fe::TRANSITION_LENGTH_M.min(0.25 * (x1 - x0)),
+        },
+    }
+}
+
+/// An irregularity sample for a run on `structure` by a train whose axles spread over
+/// `spread_m` ([`profile_extent`], split at
+/// [`crate::solver::IRREGULARITY_SPLIT_WAVELENGTH_M`]).
+///
+/// # Errors
+/// Invalid irregularity settings.
+pub fn irregularity(
+    cfg: &IrregularityConfig,
+    structure: &Structure,
+    spread_m: f64,
+) -> Result<Irregularity> {
+    let (a, b) = profile_extent(structure, spread_m);
+    Ok(generate_irregularity(
+        cfg,
+        a,
+        b,
+        crate::solver::IRREGULARITY_SPLIT_WAVELENGTH_M,
+    )?)
 }
 
 /// The extent over which an irregularity profile is generated for a train whose axles spread
@@ -268,10 +310,7 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         None => Structure::bridge_only(bridge)?,
     };
     let profile = match &req.irregularity {
-        Some(cfg) => {
-            let (a, b) = profile_extent(&structure, layout.length_m);
-            Some(generate_profile(cfg, a, b)?)
-        }
+        Some(cfg) => Some(irregularity(cfg, &structure, layout.length_m)?),
         None => None,
     };
     let consist = match req.model {
@@ -330,7 +369,7 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         sign_convention: "displacement and acceleration positive downward",
         irregularity_fra_class: req.irregularity.map(|c| c.fra_class),
         irregularity_seed: req.irregularity.map(|c| c.seed),
-        irregularity_rms_m: profile.as_ref().map(crate::signal::profile::Profile::rms_m),
+        irregularity_rms_m: profile.as_ref().map(Irregularity::rms_m),
         sperling_wz: m.sperling_wz,
         iso2631_wk_level_db: m.iso2631_wk_level_db,
         iso2631_aw_m_per_s2: m.iso2631_aw_m_per_s2,

@@ -244,6 +244,68 @@ pub fn generate_profile(
     x_start_m: f64,
     x_end_m: f64,
 ) -> Result<Profile> {
+    let [z, _] = synthesise(config, x_start_m, x_end_m, 0.0)?;
+    Profile::from_samples(x_start_m, config.dx_m, z)
+}
+
+/// An irregularity sample split by wavelength into two profiles on the same grid whose sum is
+/// the profile of [`generate_profile`] (the same cosines and phases, each in one part).
+#[derive(Debug, Clone)]
+pub struct Irregularity {
+    /// The cosines with wavelength ≥ `split_wavelength_m`.
+    pub long: Profile,
+    /// The cosines with wavelength < `split_wavelength_m`.
+    pub short: Profile,
+    /// Where the parts divide, m.
+    pub split_wavelength_m: f64,
+}
+
+impl Irregularity {
+    /// RMS of the whole profile (the two parts summed sample by sample), m.
+    #[must_use]
+    pub fn rms_m(&self) -> f64 {
+        let (a, b) = (self.long.z_m(), self.short.z_m());
+        let n = a.len().max(1) as f64;
+        (a.iter().zip(b).map(|(x, y)| (x + y) * (x + y)).sum::<f64>() / n).sqrt()
+    }
+}
+
+/// [`generate_profile`] split at `split_wavelength_m` (> 0) into its long- and short-wave
+/// parts ([`Irregularity`]).
+///
+/// # Errors
+/// As [`generate_profile`], and a split that is not a positive finite length.
+pub fn generate_irregularity(
+    config: &IrregularityConfig,
+    x_start_m: f64,
+    x_end_m: f64,
+    split_wavelength_m: f64,
+) -> Result<Irregularity> {
+    if !(split_wavelength_m.is_finite() && split_wavelength_m > 0.0) {
+        return Err(invalid(
+            "split_wavelength_m",
+            split_wavelength_m,
+            "a positive finite length",
+        ));
+    }
+    let [long, short] = synthesise(config, x_start_m, x_end_m, split_wavelength_m)?;
+    Ok(Irregularity {
+        long: Profile::from_samples(x_start_m, config.dx_m, long)?,
+        short: Profile::from_samples(x_start_m, config.dx_m, short)?,
+        split_wavelength_m,
+    })
+}
+
+/// The synthesis on the grid from `x_start_m`: the cosines of wavelength ≥ `split` (all of
+/// them for `split = 0`) summed into the first buffer, the others into the second. The order
+/// of the operations on each buffer is that of the single sum, so the first buffer of
+/// `split = 0` is bit for bit the profile.
+fn synthesise(
+    config: &IrregularityConfig,
+    x_start_m: f64,
+    x_end_m: f64,
+    split_wavelength_m: f64,
+) -> Result<[Vec<f64>; 2]> {
     config.validate()?;
     if !x_start_m.is_finite() {
         return Err(invalid("x_start_m", x_start_m, "a finite position"));
@@ -272,13 +334,30 @@ pub fn generate_profile(
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let two_pi = 2.0 * std::f64::consts::PI;
     let dx = config.dx_m;
+    // Wavelength ≥ split ⇔ Ω ≤ 2π/split (every Ω for split = 0).
+    let omega_split = if split_wavelength_m > 0.0 {
+        two_pi / split_wavelength_m
+    } else {
+        f64::INFINITY
+    };
 
-    let mut z = vec![0.0; n_samples];
+    let mut parts = [
+        vec![0.0; n_samples],
+        vec![
+            0.0;
+            if split_wavelength_m > 0.0 {
+                n_samples
+            } else {
+                0
+            }
+        ],
+    ];
     for k in 0..n {
         let omega = w_min + (k as f64 + 0.5) * d_omega;
         let amplitude = (amp_factor * params.psd_m2_per_rad_per_m(omega) * d_omega).sqrt();
         let phase = two_pi * ((rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64));
         let (rot_s, rot_c) = (libm::sin(omega * dx), libm::cos(omega * dx));
+        let z = &mut parts[usize::from(omega > omega_split)];
         for (block, chunk) in z.chunks_mut(RESTART_BLOCK).enumerate() {
             let x0 = x_start_m + (block * RESTART_BLOCK) as f64 * dx;
             let theta = omega * x0 - phase;
@@ -291,5 +370,5 @@ pub fn generate_profile(
             }
         }
     }
-    Profile::from_samples(x_start_m, dx, z)
+    Ok(parts)
 }

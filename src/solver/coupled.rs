@@ -1735,7 +1735,7 @@ impl Elimination {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
-    use crate::signal::irregularity::{generate_profile, IrregularityConfig};
+    use crate::signal::irregularity::IrregularityConfig;
 
     /// A xorshift64 sequence from `seed` (test data only).
     fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
@@ -1759,15 +1759,22 @@ mod tests {
         (inv, s)
     }
 
-    /// A class-6 FRA profile (seed 7) over the running beam of `s` and a metre beyond.
-    fn class6_profile(s: &Structure) -> crate::signal::profile::Profile {
+    /// A class-6 FRA sample (seed 7) over the running beam of `s` and a metre beyond, split
+    /// as runs split it.
+    fn class6_profile(s: &Structure) -> crate::signal::irregularity::Irregularity {
         let (x0, x1) = s.running_beam().extent();
         let cfg = IrregularityConfig {
             fra_class: 6,
             seed: 7,
             ..IrregularityConfig::default()
         };
-        generate_profile(&cfg, x0 - 1.0, x1 + 1.0).unwrap()
+        crate::signal::irregularity::generate_irregularity(
+            &cfg,
+            x0 - 1.0,
+            x1 + 1.0,
+            super::super::IRREGULARITY_SPLIT_WAVELENGTH_M,
+        )
+        .unwrap()
     }
 
     /// Average acceleration at dt = 1 ms, the shipped default.

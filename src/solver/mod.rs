@@ -153,6 +153,18 @@ pub fn run_steps(t_exit_s: f64, f1_hz: f64, dt_s: f64) -> usize {
 /// doubles` (tests/it/comfort_window.rs) is the evidence.
 pub const IRREGULARITY_LEAD_IN_M: f64 = 60.0;
 
+/// Wavelength at which the irregularity is split for the lead-in, m: the waves at least this
+/// long are faded in over the lead-in on rigid ground, the shorter ones over the first
+/// [`crate::fe::TRANSITION_LENGTH_M`] (10 m) of the modelled track. Why: on rigid ground a
+/// wheel meets the profile through its contact spring alone (≈ 2.5e9 N/m, no rail or pad
+/// compliance), so the short waves there load and unload it far more than any track would
+/// (measured: unloading ratios of 0.7 and contact loss at 85 m/s on the lead-in, against 0.4
+/// on the track); the long waves, which the carbody carries for seconds, it follows
+/// quasi-statically, as on the track. A raised-cosine fade-in over 10 m of waves shorter than
+/// 10 m is gradual and leaves no transient of note. The split is a device of the start of the
+/// run; the profile a wheel meets on the modelled track is the whole sample.
+pub const IRREGULARITY_SPLIT_WAVELENGTH_M: f64 = 10.0;
+
 /// Samples per period of the highest frequency that matters, in the time-step rule
 /// ([`time_step_for`]). Newmark's average-acceleration rule errs on a period by about
 /// (ω·dt)²/12, 0.8 % at 20 samples a period; measured on the seed study's 19.4 m span at

@@ -152,6 +152,21 @@ impl RailProfile for Windowed<'_> {
     }
 }
 
+/// The sum of two profiles, sample by sample.
+#[derive(Clone, Copy)]
+pub struct Sum<'a>(pub &'a dyn RailProfile, pub &'a dyn RailProfile);
+
+impl RailProfile for Sum<'_> {
+    fn at(&self, x_m: f64) -> ProfileSample {
+        let (a, b) = (self.0.at(x_m), self.1.at(x_m));
+        ProfileSample {
+            z_m: a.z_m + b.z_m,
+            slope: a.slope + b.slope,
+            curvature_per_m: a.curvature_per_m + b.curvature_per_m,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -635,9 +635,10 @@ impl Study {
              Changes are relative to the baseline in %, except for I, whose change is \
              absolute (I itself is a relative quantity). † marks a run in which a wheel lost \
              contact (the bilateral contact makes what follows unphysical; docs/model.md §5). \
-             Wz and the other RMS metrics are taken over the whole run (docs/model.md §13.8), \
-             so the approach length changes their averaging window as well as the modelled \
-             track. Each variant runs at the baseline's speeds, not at its own resonance.\n"
+             Wz and the other comfort metrics are taken per coach over its window on the \
+             bridge ± 20 m (docs/model.md §10); the approach length still moves them through \
+             the carbody's memory of where the modelled track begins (docs/model.md §13.8). \
+             Each variant runs at the baseline's speeds, not at its own resonance.\n"
         );
 
         // Governing resonance.

@@ -14,6 +14,7 @@ mod fe_matrices;
 mod inventory_errors;
 mod moving_force_limits;
 mod report;
+mod response_quantities;
 mod seed_study;
 mod selftest;
 mod shard;
