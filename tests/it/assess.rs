@@ -28,9 +28,10 @@ fn assess(inventory: &Path, out: &Path, extra: &[&str]) -> (i32, String, String)
 fn small_inventory_end_to_end() {
     let out = tmp("assess-e2e");
     let (code, stdout, stderr) = assess(&repo(FIXTURE), &out, &[]);
-    // The fixture asks for "good" comfort, so EN 1990 A2 bv = 1.3 m/s² governs. With the 1.2
-    // margin the proposed 180 km/h (50 m/s) needs every speed up to 60 m/s to pass: S-19.4
-    // fails bv at 60 m/s, S-31.9 passes there (and fails from 70 m/s on).
+    // The fixture asks for "acceptable" comfort, so EN 1990 A2 bv = 2.0 m/s² governs. With the
+    // 1.2 margin the proposed 180 km/h (50 m/s) needs every speed up to 60 m/s to pass: S-31.9
+    // fails bv at 60 m/s (2.04 / 2.13 m/s² with no track / on R2, seed 7), S-19.4 passes there
+    // (1.81 / 1.89) and fails from 70 m/s on (2.12 / 2.14).
     assert_eq!(code, 1, "{stdout}{stderr}");
     assert!(
         stdout.contains("S-19.4") && stdout.contains("S-31.9"),
@@ -64,29 +65,29 @@ fn small_inventory_end_to_end() {
             }
         }
     }
-    let b31 = &bridges[1];
-    assert_eq!(b31["id"], "S-31.9");
-    assert_eq!(b31["verdict"], "pass");
-    assert_eq!(b31["limit_speed_m_per_s"], 60.0);
-    assert!((b31["permissible_speed_m_per_s"].as_f64().unwrap() - 50.0).abs() < 1e-9);
-    assert_eq!(b31["permissible_speed_limited_by"], "failure");
+    let b19 = &bridges[0];
+    assert_eq!(b19["id"], "S-19.4");
+    assert_eq!(b19["verdict"], "pass");
+    assert_eq!(b19["limit_speed_m_per_s"], 60.0);
+    assert!((b19["permissible_speed_m_per_s"].as_f64().unwrap() - 50.0).abs() < 1e-9);
+    assert_eq!(b19["permissible_speed_limited_by"], "failure");
     // The governing case, whole: rule, set, kind, document, clause, speed, track, seed, value,
     // limit, utilisation.
-    let g = &b31["governing"];
-    assert_eq!(g["rule_id"], "EN1990-A2-BV-GOOD");
+    let g = &b19["governing"];
+    assert_eq!(g["rule_id"], "EN1990-A2-BV-ACCEPTABLE");
     assert_eq!(g["rule_set"], "EN1990-A2");
     assert_eq!(g["kind"], "comfort");
     assert_eq!(g["clause"], "A2.4.4.3");
     assert_eq!(g["speed_m_per_s"], 70.0);
     assert_eq!(g["track"], "R2");
     assert_eq!(g["seed"], 7);
-    assert_eq!(g["limit"], 1.3);
-    assert!(g["value"].as_f64().unwrap() > 1.3 && g["utilisation"].as_f64().unwrap() > 1.0);
-    assert!(stdout.contains("S-31.9: EN1990-A2-BV-GOOD"), "{stdout}");
-    assert_eq!(b31["at_proposed_speed"]["checked_up_to_m_per_s"], 60.0);
-    assert_eq!(bridges[0]["verdict"], "fail");
-    assert_eq!(bridges[0]["limit_speed_m_per_s"], 50.0);
-    assert_eq!(bridges[0]["governing"]["speed_m_per_s"], 60.0);
+    assert_eq!(g["limit"], 2.0);
+    assert!(g["value"].as_f64().unwrap() > 2.0 && g["utilisation"].as_f64().unwrap() > 1.0);
+    assert!(stdout.contains("S-19.4: EN1990-A2-BV-ACCEPTABLE"), "{stdout}");
+    assert_eq!(b19["at_proposed_speed"]["checked_up_to_m_per_s"], 60.0);
+    assert_eq!(bridges[1]["verdict"], "fail");
+    assert_eq!(bridges[1]["limit_speed_m_per_s"], 50.0);
+    assert_eq!(bridges[1]["governing"]["speed_m_per_s"], 60.0);
     // The informative sets (none here) and the environmental rules never govern: every
     // verdict that sets the limit is of a governing set.
     for b in bridges {
@@ -111,10 +112,10 @@ fn small_inventory_end_to_end() {
 #[test]
 fn exit_code_flips_with_the_proposed_speed() {
     let text = std::fs::read_to_string(repo(FIXTURE)).unwrap();
-    // Keep only the 31.9 m span, which passes up to 60 m/s and fails from 70 m/s on: 180 km/h
+    // Keep only the 19.4 m span, which passes up to 60 m/s and fails from 70 m/s on: 180 km/h
     // (checked to 1.2 × 50 = 60 m/s) passes, 240 km/h (checked to 80 m/s) fails.
-    let start = text.find("[[bridge]]\nid = \"S-19.4\"").unwrap();
-    let end = text.find("[[bridge]]\nid = \"S-31.9\"").unwrap();
+    let start = text.find("[[bridge]]\nid = \"S-31.9\"").unwrap();
+    let end = text.find("[[vehicle]]").unwrap();
     let one = format!("{}{}", &text[..start], &text[end..]);
     let dir = tmp("assess-flip");
     let pass_inv = dir.join("pass.toml");

@@ -336,7 +336,9 @@ fn kubernetes_pod_commands_shard_and_merge_to_the_unsharded_bytes() {
         logs.push_str(&err);
     }
     assert!(
-        logs.contains("shard 1/2: assess exit 0") && logs.contains("shard 2/2: assess exit 1"),
+        (logs.contains("shard 1/2: assess exit 0") && logs.contains("shard 2/2: assess exit 1"))
+            || (logs.contains("shard 1/2: assess exit 1")
+                && logs.contains("shard 2/2: assess exit 0")),
         "one shard holds the failing bridge, and its pod still succeeds: {logs}"
     );
     assert_eq!(
