@@ -61,6 +61,9 @@ pub enum Error {
         /// The factorisation failure.
         source: crate::fe::band::BandError,
     },
+    /// The modal analysis failed (a mechanism, or no convergence).
+    #[error(transparent)]
+    Modal(crate::fe::eigen::EigenError),
 }
 
 impl Error {

@@ -9,6 +9,7 @@
 //! | file | reference | source |
 //! |---|---|---|
 //! | [`beam`] | simply supported Euler–Bernoulli beam: frequencies, modes, exact statics, exact maximum static midspan deflection of a train of loads | any structural text, e.g. Timoshenko & Young, *Theory of Structures* |
+//! | [`dense_eigen`] | dense generalised symmetric eigenproblem by Cholesky reduction (the modal analysis before it went banded) | Golub & Van Loan, *Matrix Computations*, 4th ed., §8.7.2 |
 //! | [`moving_force`] | Frýba's printed series for one moving force; exact piecewise modal solution for a train of constant forces with any modal damping | Frýba, *Vibration of Solids and Structures under Moving Loads*, 3rd ed. 1999, ch. 1 |
 //! | [`sprung_mass`] | modal Galerkin beam + sprung masses (vehicle–bridge interaction), adaptive Dormand–Prince 5(4) | Yang & Yau 1997, J. Struct. Eng. 123(11):1512; Cantero, VBI-2D |
 //! | [`winkler`] | infinite beam on an elastic (Winkler) foundation under a point load | Hetényi, *Beams on Elastic Foundation*, 1946, ch. 2 |
@@ -29,6 +30,7 @@
 //! nothing here panics or prints.
 
 pub mod beam;
+pub mod dense_eigen;
 pub mod moving_force;
 pub mod ode;
 mod sdof;

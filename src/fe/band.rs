@@ -137,6 +137,16 @@ impl SymBand {
         out
     }
 
+    /// The matrix of the entries' absolute values, `|A|` (for error bounds).
+    #[must_use]
+    pub fn abs(&self) -> SymBand {
+        SymBand {
+            n: self.n,
+            bw: self.bw,
+            data: self.data.iter().map(|v| v.abs()).collect(),
+        }
+    }
+
     /// `y = A·x`.
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         assert!(x.len() == self.n && y.len() == self.n);
@@ -177,11 +187,38 @@ impl SymBand {
     /// # Errors
     /// [`BandError::NonPositivePivot`] if the matrix is not positive definite.
     pub fn factor(&self) -> Result<LdlBand, BandError> {
+        let (l, d) = self.eliminate(true)?;
+        Ok(LdlBand::new(self.n, self.bw, &l, d))
+    }
+
+    /// The inertia of the matrix (how many eigenvalues are negative, zero, positive), from the
+    /// signs of the pivots of its LDLᵀ factorisation without pivoting (Sylvester's law of
+    /// inertia), `O(n·b²)`. For `K − μ·M` with `M` positive definite the negative count is the
+    /// number of eigenvalues of `K·φ = λ·M·φ` below `μ` (the Sturm-sequence count of the
+    /// modal analysis, [`super::eigen`]).
+    ///
+    /// # Errors
+    /// [`BandError::NonPositivePivot`] with the pivot when one is zero or not finite: the
+    /// elimination without pivoting breaks down there (`μ` on or too near an eigenvalue of a
+    /// leading block; a caller moves `μ` slightly and asks again).
+    pub fn inertia(&self) -> Result<Inertia, BandError> {
+        let (_, d) = self.eliminate(false)?;
+        let negative = d.iter().filter(|&&p| p < 0.0).count();
+        Ok(Inertia {
+            negative,
+            positive: d.len() - negative,
+        })
+    }
+
+    /// Row-oriented LDLᵀ without pivoting: for row i,
+    /// `L[i][j] = (A[i][j] − Σ_k L[i][k]·D[k]·L[j][k]) / D[j]`. Returns the band of `L` (unit
+    /// diagonal) and `D`. A zero or non-finite pivot stops it; with `positive` so does a
+    /// negative one.
+    fn eliminate(&self, positive: bool) -> Result<(Vec<f64>, Vec<f64>), BandError> {
         let n = self.n;
         let bw = self.bw;
         let mut l = self.data.clone();
         let mut d = vec![0.0; n];
-        // Row-oriented LDLᵀ: for row i, L[i][j] = (A[i][j] - Σ_k L[i][k] D[k] L[j][k]) / D[j].
         let w = bw + 1;
         let mut tmp = vec![0.0; w]; // L[i][k]·D[k] for the current row
         for i in 0..n {
@@ -199,14 +236,24 @@ impl SymBand {
             for k in j0..i {
                 s -= tmp[k - j0] * l[i * w + bw - (i - k)];
             }
-            if s.is_nan() || s <= 0.0 || s.is_infinite() {
+            if !s.is_finite() || s == 0.0 || (positive && s < 0.0) {
                 return Err(BandError::NonPositivePivot { index: i, pivot: s });
             }
             d[i] = s;
             l[i * w + bw] = 1.0;
         }
-        Ok(LdlBand::new(n, bw, &l, d))
+        Ok((l, d))
     }
+}
+
+/// Signs of a symmetric matrix's eigenvalues ([`SymBand::inertia`]); a factorisation that
+/// finds a zero pivot reports an error instead, so there is no zero count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Inertia {
+    /// Negative eigenvalues (negative pivots).
+    pub negative: usize,
+    /// Positive eigenvalues.
+    pub positive: usize,
 }
 
 /// The factors of a [`SymBand`]: unit lower-triangular band `L` and diagonal `D`.

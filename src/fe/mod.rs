@@ -1,7 +1,9 @@
 //! Finite-element models of the bridge and of the track over it.
 //!
 //! * [`beam`]: the Hermite Euler–Bernoulli element.
-//! * [`band`]: symmetric banded storage and LDLᵀ.
+//! * [`band`]: symmetric banded storage, LDLᵀ and inertia.
+//! * [`eigen`]: the lowest eigenpairs of banded `K·φ = λ·M·φ` (shift-invert Lanczos with a
+//!   Sturm-count check), for any structure.
 //! * [`BeamMesh`]: nodes and degree-of-freedom numbers of one beam.
 //! * [`Structure`]: the assembled deck (and, with a track class, the rail beam over approach –
 //!   span – approach on its viscoelastic foundation), with M, C and K banded.
@@ -9,6 +11,7 @@
 
 pub mod band;
 pub mod beam;
+pub mod eigen;
 pub mod modes;
 
 use serde::Serialize;

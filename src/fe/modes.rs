@@ -1,15 +1,16 @@
 //! Natural frequencies and mode shapes of a simply supported span.
 //!
-//! Solves the generalised symmetric eigenproblem `K·φ = ω²·M·φ` of the bare deck mesh by
-//! Cholesky reduction (`M = L·Lᵀ`, `L⁻¹·K·L⁻ᵀ·y = ω²·y`, `φ = L⁻ᵀ·y`) and a dense symmetric
-//! eigensolver. This runs once per bridge, outside any time loop; the deck has a few hundred
-//! DOFs at most, where the dense solve takes milliseconds.
+//! Assembles the bare deck mesh (banded `K` and consistent `M`) and solves
+//! `K·φ = ω²·M·φ` for its lowest modes with the banded shift-invert Lanczos of
+//! [`super::eigen`], which never forms a dense matrix: the cost is linear in the mesh size
+//! (a 1,400 m beam at 0.5 m elements takes about 30 ms), and the result agrees with the dense
+//! Cholesky reduction it replaced to 2e-9 in ω² (`tests/it/fe_eigen.rs`, `docs/model.md` §2).
+//! This runs once per bridge, outside any time loop.
 
-use nalgebra::{DMatrix, SymmetricEigen};
 use serde::Serialize;
 
 use super::band::SymBand;
-use super::{beam, uniform_nodes, BeamMesh};
+use super::{beam, eigen, uniform_nodes, BeamMesh};
 use crate::error::{Error, Result};
 use crate::model::Bridge;
 
@@ -28,8 +29,8 @@ pub struct Modes {
 /// The first `count` bending modes of the bare simply supported span.
 ///
 /// # Errors
-/// [`Error::Factorisation`] if the mass matrix is not positive definite (it always is for a
-/// validated bridge), [`Error::Usage`] if `count` is zero or exceeds the number of DOFs.
+/// [`Error::Usage`] if `count` is zero or exceeds the number of DOFs, [`Error::Modal`] if the
+/// eigensolver fails (it does not for a validated bridge).
 pub fn bridge_modes(bridge: &Bridge, count: usize) -> Result<Modes> {
     let x = uniform_nodes(0.0, bridge.span_m, bridge.element_length_m, 2);
     let nn = x.len();
@@ -62,32 +63,11 @@ pub fn bridge_modes(bridge: &Bridge, count: usize) -> Result<Modes> {
         k.add_element(&d, &beam::stiffness(ei, le));
         m.add_element(&d, &beam::consistent(bridge.mass_per_length_kg_per_m, le));
     }
-    let md = DMatrix::from_fn(n, n, |i, j| m.get(i, j));
-    let kd = DMatrix::from_fn(n, n, |i, j| k.get(i, j));
-    let chol = md.cholesky().ok_or(Error::Factorisation {
-        what: "deck mass matrix",
-        source: super::band::BandError::NonPositivePivot {
-            index: 0,
-            pivot: 0.0,
-        },
-    })?;
-    let l = chol.l();
-    let linv = l
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| Error::Usage("singular mass factor".into()))?;
-    let a = &linv * kd * linv.transpose();
-    let a = (&a + a.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(a);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let eig = eigen::lowest(&k, &m, count).map_err(Error::Modal)?;
     let mut frequencies_hz = Vec::with_capacity(count);
     let mut shapes = Vec::with_capacity(count);
-    for &j in order.iter().take(count) {
-        let lam = eig.eigenvalues[j].max(0.0);
-        frequencies_hz.push(lam.sqrt() / (2.0 * std::f64::consts::PI));
-        let y = eig.eigenvectors.column(j);
-        let phi = linv.transpose() * y;
+    for (lam, phi) in eig.values.iter().zip(&eig.vectors) {
+        frequencies_hz.push(lam.max(0.0).sqrt() / (2.0 * std::f64::consts::PI));
         let mut w: Vec<f64> = mesh
             .dofs
             .iter()

@@ -7,6 +7,7 @@ mod assess;
 mod cli;
 mod codes;
 mod common;
+mod fe_eigen;
 mod fe_frequencies;
 mod fe_matrices;
 mod inventory_errors;
