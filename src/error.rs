@@ -61,6 +61,10 @@ pub enum Error {
         /// The factorisation failure.
         source: crate::fe::band::BandError,
     },
+    /// A number is out of its documented bound, or the resource estimate exceeds a ceiling
+    /// ([`crate::bounds`]).
+    #[error(transparent)]
+    Bounds(#[from] crate::bounds::BoundsError),
     /// The modal analysis failed (a mechanism, or no convergence).
     #[error(transparent)]
     Modal(crate::fe::eigen::EigenError),
@@ -77,6 +81,7 @@ impl Error {
                 | Error::Io { .. }
                 | Error::Codes(_)
                 | Error::Shard(_)
+                | Error::Bounds(_)
         )
     }
 }

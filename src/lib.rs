@@ -28,6 +28,7 @@
 
 pub mod analytical;
 pub mod assess;
+pub mod bounds;
 pub mod codes;
 pub mod error;
 pub mod fe;

@@ -221,6 +221,7 @@ impl Manifest {
                     if p.len() != 3 {
                         return Err(bad("--speeds is not FROM:TO:STEP"));
                     }
+                    crate::bounds::check_grid("the manifest's --speeds", (p[0], p[1], p[2]))?;
                     out.overrides.speeds_m_per_s = Some((p[0], p[1], p[2]));
                 }
                 other => return Err(bad(&format!("unknown option {other:?}"))),

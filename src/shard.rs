@@ -101,6 +101,27 @@ pub enum ShardError {
         /// Its version.
         found: u32,
     },
+    /// A partial file whose results are of a schema this build does not read.
+    #[error(
+        "{}: results.schema_version {found}, this spancheck reads {}; re-run the shards with \
+         this build",
+        .path.display(),
+        crate::assess::SCHEMA_VERSION
+    )]
+    ResultsVersion {
+        /// The file.
+        path: PathBuf,
+        /// Its results' schema version.
+        found: u32,
+    },
+    /// A number the merge would re-run with (for the reports) is out of its bound.
+    #[error("{}: {problem}", .path.display())]
+    Bounds {
+        /// The file.
+        path: PathBuf,
+        /// Which number and its bound.
+        problem: Box<crate::bounds::BoundsError>,
+    },
     /// The file name and the contents disagree about which shard it is.
     #[error(
         "{}: the name says shard {name_index} of {name_count}, the contents shard {index} of \
@@ -443,6 +464,12 @@ pub struct Partial {
 #[derive(Deserialize)]
 struct VersionProbe {
     partial_schema_version: Option<u32>,
+    results: Option<ResultsProbe>,
+}
+
+#[derive(Deserialize)]
+struct ResultsProbe {
+    schema_version: Option<u32>,
 }
 
 impl Partial {
@@ -479,15 +506,40 @@ impl Partial {
             source,
         })?;
         match serde_json::from_str::<Partial>(&text) {
-            Ok(p) if p.partial_schema_version == PARTIAL_SCHEMA_VERSION => Ok(p),
-            Ok(p) => Err(ShardError::Version {
-                path: path.to_owned(),
-                found: p.partial_schema_version,
-            }),
+            Ok(p) if p.partial_schema_version != PARTIAL_SCHEMA_VERSION => {
+                Err(ShardError::Version {
+                    path: path.to_owned(),
+                    found: p.partial_schema_version,
+                })
+            }
+            Ok(p) if p.results.schema_version != crate::assess::SCHEMA_VERSION => {
+                Err(ShardError::ResultsVersion {
+                    path: path.to_owned(),
+                    found: p.results.schema_version,
+                })
+            }
+            Ok(p) => {
+                check_numbers(&p.overrides, &p.results).map_err(|problem| ShardError::Bounds {
+                    path: path.to_owned(),
+                    problem: Box::new(problem),
+                })?;
+                Ok(p)
+            }
             Err(e) => Err(match serde_json::from_str::<VersionProbe>(&text) {
                 Ok(VersionProbe {
                     partial_schema_version: Some(v),
+                    ..
                 }) if v != PARTIAL_SCHEMA_VERSION => ShardError::Version {
+                    path: path.to_owned(),
+                    found: v,
+                },
+                Ok(VersionProbe {
+                    results:
+                        Some(ResultsProbe {
+                            schema_version: Some(v),
+                        }),
+                    ..
+                }) if v != crate::assess::SCHEMA_VERSION => ShardError::ResultsVersion {
                     path: path.to_owned(),
                     found: v,
                 },
@@ -502,6 +554,30 @@ impl Partial {
             }),
         }
     }
+}
+
+/// Checks the numbers a re-run of these results would use (by `verify`, or by the reports of
+/// a `merge`): the speed grid of the overrides and the speed of every stored run, against
+/// [`crate::bounds`].
+///
+/// # Errors
+/// [`crate::bounds::BoundsError::Option`] naming the field.
+pub fn check_numbers(
+    overrides: &Overrides,
+    results: &AssessResults,
+) -> Result<(), crate::bounds::BoundsError> {
+    if let Some(g) = overrides.speeds_m_per_s {
+        crate::bounds::check_grid("overrides.speeds_m_per_s", g)?;
+    }
+    for (bi, b) in results.bridges.iter().enumerate() {
+        for (ri, r) in b.runs.iter().enumerate() {
+            crate::bounds::SPEED_M_PER_S.option(
+                &format!("results.bridges[{bi}].runs[{ri}].speed_m_per_s"),
+                r.speed_m_per_s,
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// Reads every partial file (`results.shard-K-of-N.json`) of the directories, each directory

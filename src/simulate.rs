@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use crate::bounds::{self, quote, quote_list};
 use crate::error::{Error, Result};
 use crate::fe::Structure;
 use crate::metrics::{self, RunMetrics};
@@ -106,9 +107,10 @@ pub fn pick_train<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<&'a Train>
     match id {
         Some(id) => inv.train(id).ok_or_else(|| {
             Error::Usage(format!(
-                "{}: no [[train]] with id {id:?} (known: {:?})",
+                "{}: no [[train]] with id {} (known: {})",
                 inv.path.display(),
-                inv.trains.iter().map(|t| t.id.as_str()).collect::<Vec<_>>()
+                quote(id),
+                quote_list(inv.trains.iter().map(|t| t.id.as_str()))
             ))
         }),
         None => inv.trains.first().ok_or_else(|| {
@@ -127,12 +129,10 @@ pub fn pick_train<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<&'a Train>
 pub fn pick_bridge<'a>(inv: &'a Inventory, id: &str) -> Result<&'a Bridge> {
     inv.bridge(id).ok_or_else(|| {
         Error::Usage(format!(
-            "{}: no [[bridge]] with id {id:?} (known: {:?})",
+            "{}: no [[bridge]] with id {} (known: {})",
             inv.path.display(),
-            inv.bridges
-                .iter()
-                .map(|b| b.id.as_str())
-                .collect::<Vec<_>>()
+            quote(id),
+            quote_list(inv.bridges.iter().map(|b| b.id.as_str()))
         ))
     })
 }
@@ -146,9 +146,10 @@ pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a
         Some("none") => Ok(None),
         Some(id) => inv.track(id).map(Some).ok_or_else(|| {
             Error::Usage(format!(
-                "{}: no [[track]] with id {id:?} (known: {:?}, or \"none\")",
+                "{}: no [[track]] with id {} (known: {}, or \"none\")",
                 inv.path.display(),
-                inv.tracks.iter().map(|t| t.id.as_str()).collect::<Vec<_>>()
+                quote(id),
+                quote_list(inv.tracks.iter().map(|t| t.id.as_str()))
             ))
         }),
         None => Ok(inv.tracks.first()),
@@ -166,6 +167,47 @@ pub fn windowed<'p>(structure: &Structure, profile: &'p dyn RailProfile) -> Wind
         end_m: x1,
         taper_m: crate::fe::TRANSITION_LENGTH_M.min(0.25 * (x1 - x0)),
     }
+}
+
+/// The bounds of one run, before it starts ([`crate::bounds`]): speed and time step in
+/// their ranges, the crossing rule, and the resource estimate.
+fn check_bounds(
+    req: &Request<'_>,
+    bridge: &Bridge,
+    structure: &Structure,
+    layout: &crate::model::TrainLayout,
+    track: Option<&TrackClass>,
+) -> Result<()> {
+    bounds::SPEED_M_PER_S.option("speed", req.speed_m_per_s)?;
+    let dt = req.dt_s.unwrap_or(req.inventory.analysis.dt_s);
+    bounds::DT_S.option("time step", dt)?;
+    let offsets = layout.axles.iter().map(|a| a.offset_m);
+    let spread = offsets.clone().fold(0.0, f64::max) - offsets.fold(f64::INFINITY, f64::min);
+    let (x0, x1) = structure.running_beam().extent();
+    let size = bounds::SweepSize {
+        dt_s: dt,
+        axle_spread_m: if spread.is_finite() { spread } else { 0.0 },
+        units: match req.model {
+            VehicleModel::Coach => layout.coaches.len(),
+            VehicleModel::SprungMass => layout.axles.len(),
+            VehicleModel::MovingForce => 0,
+        },
+        coupled: req.model != VehicleModel::MovingForce,
+        seeds: usize::from(req.irregularity.is_some()),
+    };
+    let st = bounds::StructureSize {
+        bridge: bridge.id.clone(),
+        track: track.map_or_else(|| "none".to_string(), |t| t.id.clone()),
+        span_m: bridge.span_m,
+        running_length_m: x1 - x0,
+        running_nodes: structure.running_beam().x_m.len(),
+        dofs: structure.n_dof,
+        deck_dofs: structure.deck.dofs.iter().flatten().flatten().count(),
+        f1_hz: structure.f1_hz,
+        speeds_m_per_s: vec![req.speed_m_per_s],
+    };
+    bounds::check_run(&size, &st, "the requested speed")?;
+    Ok(())
 }
 
 /// Runs the request.
@@ -186,6 +228,7 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         Some(t) => Structure::with_track(bridge, t, inv.analysis.approach_length_m)?,
         None => Structure::bridge_only(bridge)?,
     };
+    check_bounds(req, bridge, &structure, &layout, track)?;
     let beam = structure.running_beam().extent();
     let profile = match &req.irregularity {
         Some(cfg) => Some(generate_profile(

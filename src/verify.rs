@@ -107,6 +107,58 @@ fn describe(b: &str, r: &RunResult) -> String {
     )
 }
 
+/// Parses a `results.json` for verification: its `schema_version` must be this build's
+/// ([`assess::SCHEMA_VERSION`]), and every number a re-run would use must be within its bound
+/// ([`crate::shard::check_numbers`]).
+///
+/// # Errors
+/// [`Error::Usage`] naming the file: not JSON, no or another `schema_version`, or not a
+/// results file of this schema; [`Error::Bounds`] for a number out of bounds.
+pub fn parse_results(path: &std::path::Path, text: &str) -> Result<AssessResults> {
+    #[derive(serde::Deserialize)]
+    struct Probe {
+        schema_version: Option<serde_json::Value>,
+    }
+    let not = |why: String| {
+        Error::Usage(format!(
+            "{}: not a spancheck results file of schema {} ({why})",
+            path.display(),
+            assess::SCHEMA_VERSION
+        ))
+    };
+    match serde_json::from_str::<Probe>(text) {
+        Err(e) => return Err(not(e.to_string())),
+        Ok(Probe {
+            schema_version: None,
+        }) => return Err(not("no schema_version".into())),
+        Ok(Probe {
+            schema_version: Some(v),
+        }) if v.as_u64() != Some(u64::from(assess::SCHEMA_VERSION)) => {
+            let shown = v.to_string();
+            return Err(Error::Usage(format!(
+                "{}: schema_version {}, this spancheck reads schema {}: verify it with the \
+                 spancheck that wrote it",
+                path.display(),
+                if shown.len() > 64 {
+                    crate::bounds::quote(&shown)
+                } else {
+                    shown
+                },
+                assess::SCHEMA_VERSION
+            )));
+        }
+        Ok(_) => {}
+    }
+    let results: AssessResults = serde_json::from_str(text).map_err(|e| not(e.to_string()))?;
+    let overrides = match &results.manifest {
+        Some(m) => m.command_inputs()?.overrides,
+        None => assess::Overrides::default(),
+    };
+    crate::shard::check_numbers(&overrides, &results)
+        .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    Ok(results)
+}
+
 /// Verifies `results`: re-hashes the inputs its manifest names and re-runs `count` runs (or
 /// the whole assessment with `all`). `progress(done, total)` is called after each re-run.
 ///
@@ -146,6 +198,37 @@ pub fn verify(
     let ci = m.command_inputs()?;
     let inv = inventory::load(&ci.inventory)?;
     let codes = crate::codes::load_dir(&ci.codes_dir)?;
+    // Everything a re-run needs is refused now if it is out of bounds: the bridges and
+    // tracks the stored runs name, their speeds by the crossing rule, and the whole
+    // sweep's resources.
+    let outline = assess::outline(&inv, &codes, &ci.overrides)?;
+    crate::bounds::check_sweep(
+        &inv,
+        &outline,
+        &ci.overrides,
+        "the manifest's speed grid",
+        crate::bounds::Concurrency::Sweep {
+            threads: rayon::current_num_threads(),
+        },
+    )?;
+    for b in &results.bridges {
+        let Some(bridge) = inv.bridge(&b.id) else {
+            return Err(Error::Usage(format!(
+                "the results hold bridge {}, which {} does not",
+                crate::bounds::quote(&b.id),
+                ci.inventory.display()
+            )));
+        };
+        for r in &b.runs {
+            crate::bounds::check_crossing(
+                &b.id,
+                bridge.span_m,
+                r.speed_m_per_s,
+                inv.analysis.dt_s,
+                "a stored run",
+            )?;
+        }
+    }
     if all {
         let mut fresh = assess::assess(&inv, &codes, &ci.overrides, progress)?;
         fresh.manifest = results.manifest.clone();

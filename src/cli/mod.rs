@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
+use spancheck::bounds::{self, Concurrency};
 use spancheck::fe::modes;
 use spancheck::model::inventory;
 use spancheck::signal::irregularity::IrregularityConfig;
@@ -249,9 +250,32 @@ pub fn main() -> ExitCode {
                 Some(err) if err.is_input() => EXIT_INPUT,
                 _ => EXIT_INTERNAL,
             };
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", cap(&format!("{e:#}")));
             ExitCode::from(code)
         }
+    }
+}
+
+/// An error message as printed: at most 4,000 characters (the messages cut the values they
+/// echo; this is the last guard, e.g. for a parser's message quoting a long line).
+fn cap(message: &str) -> String {
+    const KEEP: usize = 4000;
+    let n = message.chars().count();
+    if n <= KEEP {
+        message.to_string()
+    } else {
+        let head: String = message.chars().take(KEEP).collect();
+        format!("{head}… ({} more characters)", n - KEEP)
+    }
+}
+
+/// `--jobs` checked against [`bounds::THREADS`]; `None` (all cores) as rayon counts them.
+fn threads(jobs: Option<usize>) -> anyhow::Result<usize> {
+    match jobs {
+        Some(n) => Ok(bounds::THREADS
+            .option_count("--jobs", n)
+            .map_err(Error::from)?),
+        None => Ok(rayon::current_num_threads()),
     }
 }
 
@@ -285,6 +309,9 @@ fn emit(text: &str) -> anyhow::Result<()> {
 }
 
 fn cmd_modes(a: &ModesArgs) -> anyhow::Result<u8> {
+    bounds::MODES
+        .option_count("--count", a.count)
+        .map_err(Error::from)?;
     let inv = inventory::load(&a.inventory)?;
     let bridges: Vec<_> = match &a.bridge {
         Some(id) => vec![simulate::pick_bridge(&inv, id)?],
@@ -331,12 +358,27 @@ fn cmd_modes(a: &ModesArgs) -> anyhow::Result<u8> {
 }
 
 fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
-    let inv = inventory::load(&a.inventory)?;
     let speed = match (a.speed, a.speed_kmh) {
-        (Some(v), _) => v,
-        (None, Some(k)) => k / 3.6,
+        (Some(v), _) => bounds::SPEED_M_PER_S.option("--speed", v),
+        (None, Some(k)) => bounds::SPEED_KMH.option("--speed-kmh", k).map(|k| k / 3.6),
         (None, None) => unreachable!("clap requires one of --speed/--speed-kmh"),
-    };
+    }
+    .map_err(Error::from)?;
+    if let Some(dt) = a.dt {
+        bounds::DT_S.option("--dt", dt).map_err(Error::from)?;
+    }
+    if let Some(path) = &a.history {
+        output::check_replaceable("--history", path)?;
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
+        if dir.is_some_and(|d| !d.is_dir()) {
+            return Err(Error::Usage(format!(
+                "--history {}: its directory does not exist",
+                path.display()
+            ))
+            .into());
+        }
+    }
+    let inv = inventory::load(&a.inventory)?;
     let req = simulate::Request {
         inventory: &inv,
         bridge_id: &a.bridge,
@@ -353,7 +395,7 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
     };
     let (summary, response) = simulate::run(&req)?;
     if let Some(path) = &a.history {
-        output::write_atomically(path, |w| response.write_history_csv(w))?;
+        output::write_atomically("--history", path, |w| response.write_history_csv(w))?;
     }
     if a.json {
         emit(&(serde_json::to_string_pretty(&summary)? + "\n"))?;
@@ -412,12 +454,36 @@ fn parse_speeds(s: &str) -> anyhow::Result<(f64, f64, f64)> {
         return Err(bad().into());
     }
     let p = |x: &str| x.trim().parse::<f64>().map_err(|_| bad());
-    Ok((p(parts[0])?, p(parts[1])?, p(parts[2])?))
+    let grid = (p(parts[0])?, p(parts[1])?, p(parts[2])?);
+    bounds::check_grid("--speeds", grid).map_err(Error::from)?;
+    Ok(grid)
+}
+
+/// Refuses `--tracks` ids the inventory does not hold (naming them cut to length), before
+/// any work.
+fn check_tracks(
+    inv: &spancheck::model::Inventory,
+    tracks: Option<&[String]>,
+) -> anyhow::Result<()> {
+    for t in tracks.unwrap_or_default() {
+        if t != "none" && inv.track(t).is_none() {
+            return Err(Error::Usage(format!(
+                "--tracks: {}: no [[track]] with id {} (known: {}, or \"none\")",
+                inv.path.display(),
+                bounds::quote(t),
+                bounds::quote_list(inv.tracks.iter().map(|t| t.id.as_str()))
+            ))
+            .into());
+        }
+    }
+    Ok(())
 }
 
 fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     let formats = output::parse_formats(&a.format)?;
     output::check_formats(&formats)?;
+    let threads = threads(a.jobs)?;
+    let speeds = a.speeds.as_deref().map(parse_speeds).transpose()?;
     let (mut inv, invalid) = if a.keep_going {
         inventory::load_keep_going(&a.inventory)?
     } else {
@@ -428,8 +494,9 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     }
     let codes = spancheck::codes::load_dir(&a.codes).map_err(Error::from)?;
     let signoff = a.signoff.resolve(&inv)?;
+    check_tracks(&inv, a.tracks.as_deref())?;
     let overrides = spancheck::assess::Overrides {
-        speeds_m_per_s: a.speeds.as_deref().map(parse_speeds).transpose()?,
+        speeds_m_per_s: speeds,
         tracks: a.tracks.clone(),
         rule_sets: a.rule_sets.clone(),
         no_refinement: a.no_refinement,
@@ -439,6 +506,34 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         .as_deref()
         .map(|s| shard::select(s, &mut inv, &codes, &overrides, a.quiet))
         .transpose()?;
+    // Everything that can be refused is refused here, before the first run: the numbers
+    // against their bounds, the crossing rule, the resource estimate, and --out.
+    let outline = spancheck::assess::outline(&inv, &codes, &overrides)?;
+    let origin = if a.speeds.is_some() {
+        "--speeds TO"
+    } else {
+        "[sweep] speed_max_m_per_s"
+    };
+    bounds::check_sweep(
+        &inv,
+        &outline,
+        &overrides,
+        origin,
+        Concurrency::Sweep { threads },
+    )
+    .map_err(Error::from)?;
+    let marker = match &sharded {
+        Some(run) => run.file_name(),
+        None => output::RESULTS_JSON.to_string(),
+    };
+    output::check_out(
+        &a.out,
+        &output::output_names(
+            &marker,
+            inv.bridges.iter().map(|b| b.id.as_str()),
+            sharded.is_none(),
+        ),
+    )?;
     let mut results = with_progress(a.quiet, "assess", a.jobs, |progress| {
         spancheck::assess::assess(&inv, &codes, &overrides, progress)
     })??;
@@ -452,7 +547,6 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     )?);
     match &sharded {
         Some(run) => {
-            let threads = a.jobs.unwrap_or_else(rayon::current_num_threads);
             results = shard::write_partial(run, &a.codes, &overrides, results, &a.out, threads)?;
         }
         None => output::write_outputs(
@@ -490,8 +584,20 @@ fn with_progress<T: Send>(
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
-        .build()
-        .context("failed to start worker threads")?;
+        .build();
+    let pool = match (pool, jobs) {
+        (Ok(p), _) => p,
+        // A count the machine cannot start is the user's to change (exit status 2).
+        (Err(e), Some(n)) => {
+            return Err(Error::Usage(format!(
+                "--jobs {n}: this machine could not start {n} worker threads ({e}); use fewer"
+            ))
+            .into())
+        }
+        (Err(e), None) => {
+            return Err(anyhow::Error::from(e).context("failed to start worker threads"))
+        }
+    };
     let out = pool.install(|| f(&progress));
     bar.finish_and_clear();
     Ok(out)
@@ -515,18 +621,16 @@ fn progress_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
 }
 
 fn cmd_verify(a: &VerifyArgs) -> anyhow::Result<u8> {
+    threads(a.jobs)?;
+    bounds::VERIFY_SAMPLE
+        .option_count("--sample", a.sample)
+        .map_err(Error::from)?;
     let text = std::fs::read_to_string(&a.results).map_err(|source| Error::Io {
         action: "read",
         path: a.results.clone(),
         source,
     })?;
-    let results: spancheck::assess::AssessResults = serde_json::from_str(&text).map_err(|e| {
-        Error::Usage(format!(
-            "{}: not a spancheck results file (schema {}): {e}",
-            a.results.display(),
-            spancheck::assess::SCHEMA_VERSION
-        ))
-    })?;
+    let results = spancheck::verify::parse_results(&a.results, &text)?;
     let report = with_progress(a.quiet, "verify", a.jobs, |progress| {
         spancheck::verify::verify(&results, a.all, a.sample, progress)
     })??;

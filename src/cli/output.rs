@@ -1,7 +1,18 @@
-//! Everything an assessment writes: `results.json`, one CSV per bridge and the reports, each
-//! file written atomically (temporary sibling + rename), and the reproducibility manifest.
-//! `assess` and `merge` both write through [`write_outputs`], so a merged run cannot differ
-//! from a single one in what it writes.
+//! Everything an assessment writes: `results.json`, one CSV per bridge and the reports, and
+//! the reproducibility manifest. `assess` and `merge` both write through [`write_outputs`], so
+//! a merged run cannot differ from a single one in what it writes.
+//!
+//! ## The output set
+//! The files of one run are written as a set ([`OutputSet`]): into a fresh temporary
+//! directory inside `--out`, created exclusively under a random name (so no planted file or
+//! symlink can be in it), each file created new and flushed to the disk; only when every file
+//! is complete are they renamed into `--out` — the old `results.json` (or partial file) first
+//! removed, the CSVs and reports renamed in, and the new `results.json` renamed in last. A
+//! rename replaces a directory entry and never follows a symlink. So `results.json` is present
+//! only beside the files of its own run: a failure or a kill before the end leaves the old set
+//! whole, or (between the first and the last rename) no `results.json` at all. Before the
+//! first run [`check_out`] refuses an `--out` that is not a writable directory and any output
+//! name in it that is a symlink or a special file.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -104,10 +115,9 @@ pub(crate) fn check_formats(formats: &[Format]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes the outputs of an assessment into `out`: the per-bridge CSVs and `results.json`
-/// always, then the reports of `formats` (`report.html`; `report.pdf` with its Typst sources
-/// and figures in `report-src/`). Every file is complete or absent: each is written to a
-/// temporary sibling and renamed.
+/// Writes the outputs of an assessment into `out` as one set ([`OutputSet`]): the per-bridge
+/// CSVs and `results.json` always, then the reports of `formats` (`report.html`; `report.pdf`
+/// with its Typst sources and figures in `report-src/`).
 pub(crate) fn write_outputs(
     inv: &Inventory,
     codes: &Codes,
@@ -117,9 +127,38 @@ pub(crate) fn write_outputs(
     out: &Path,
     formats: &[Format],
 ) -> anyhow::Result<()> {
-    write_csvs(results, out)?;
+    let mut set = OutputSet::begin(out)?;
+    write_csvs(&mut set, results)?;
+    let reports = write_reports(&mut set, inv, codes, overrides, signoff, results, formats);
     let json = serde_json::to_string_pretty(results)? + "\n";
-    write_atomically(&out.join("results.json"), |w| w.write_all(json.as_bytes()))?;
+    set.file(RESULTS_JSON, |w| w.write_all(json.as_bytes()))?;
+    // Reports of an earlier run must not stay beside these results.
+    let reports_of_any_run = [REPORT_HTML, REPORT_PDF, REPORT_SRC];
+    match reports {
+        Ok(()) => set.commit(RESULTS_JSON, &reports_of_any_run),
+        Err(e) => {
+            // The hours of computation are not lost to a failed report: the results and CSVs
+            // are complete and go in as a set, without reports.
+            set.forget(&reports_of_any_run);
+            set.commit(RESULTS_JSON, &reports_of_any_run)?;
+            Err(e.context(format!(
+                "{}: results.json and the CSVs were written, the reports were not",
+                out.display()
+            )))
+        }
+    }
+}
+
+/// Adds the reports of `formats` to the set.
+fn write_reports(
+    set: &mut OutputSet,
+    inv: &Inventory,
+    codes: &Codes,
+    overrides: &Overrides,
+    signoff: &Signoff,
+    results: &AssessResults,
+    formats: &[Format],
+) -> anyhow::Result<()> {
     if !(formats.contains(&Format::Html) || formats.contains(&Format::Pdf)) {
         return Ok(());
     }
@@ -132,10 +171,10 @@ pub(crate) fn write_outputs(
     })?;
     if formats.contains(&Format::Html) {
         let html = report::html::render(&data)?;
-        write_atomically(&out.join("report.html"), |w| w.write_all(html.as_bytes()))?;
+        set.file(REPORT_HTML, |w| w.write_all(html.as_bytes()))?;
     }
     if formats.contains(&Format::Pdf) {
-        let src = out.join("report-src");
+        let src = set.dir(REPORT_SRC);
         let typ = pdf::write_sources(&data, &src).map_err(|e| Error::Usage(e.to_string()))?;
         let epoch = results
             .manifest
@@ -143,71 +182,317 @@ pub(crate) fn write_outputs(
             .and_then(|m| humantime::parse_rfc3339(&m.date).ok())
             .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
             .map_or(0, |d| d.as_secs());
-        let tmp = out.join("report.pdf.tmp");
-        pdf::compile(&typ, &src, &tmp, epoch).context("PDF report")?;
-        std::fs::rename(&tmp, out.join("report.pdf")).map_err(|source| Error::Io {
-            action: "rename into",
-            path: out.join("report.pdf"),
+        let pdf_path = set.reserve(REPORT_PDF);
+        pdf::compile(&typ, &src, &pdf_path, epoch).context("PDF report")?;
+    }
+    Ok(())
+}
+
+/// `results.json`.
+pub(crate) const RESULTS_JSON: &str = "results.json";
+/// `report.html`.
+pub(crate) const REPORT_HTML: &str = "report.html";
+/// `report.pdf`.
+pub(crate) const REPORT_PDF: &str = "report.pdf";
+/// `report-src/`, the PDF's Typst sources and figures.
+pub(crate) const REPORT_SRC: &str = "report-src";
+
+/// The names an assessment of `bridge_ids` may write into `--out` besides `marker`
+/// (`results.json` or the partial file): what [`check_out`] inspects.
+pub(crate) fn output_names<'a>(
+    marker: &str,
+    bridge_ids: impl IntoIterator<Item = &'a str>,
+    reports: bool,
+) -> Vec<String> {
+    let mut names = vec![marker.to_string()];
+    names.extend(bridge_ids.into_iter().map(csv_name));
+    if reports {
+        names.extend([REPORT_HTML, REPORT_PDF, REPORT_SRC].map(String::from));
+    }
+    names
+}
+
+fn csv_name(id: &str) -> String {
+    format!("{id}.csv")
+}
+
+/// Adds one CSV per bridge of `results` to the set.
+pub(crate) fn write_csvs(set: &mut OutputSet, results: &AssessResults) -> anyhow::Result<()> {
+    for b in &results.bridges {
+        set.file(&csv_name(&b.id), |w| AssessResults::write_bridge_csv(b, w))?;
+    }
+    Ok(())
+}
+
+/// Checks, before any run, that `out` can take the outputs: it is a directory (created if
+/// missing) in which a file can be created, and none of `names` in it is a symlink or
+/// anything but a regular file (`report-src`: a directory). A symlink `out` itself is the
+/// user's own choice and is followed.
+///
+/// # Errors
+/// [`Error::Usage`] naming `--out` or the entry (exit status 2).
+pub(crate) fn check_out(out: &Path, names: &[String]) -> anyhow::Result<()> {
+    let refuse = |what: String| -> anyhow::Result<()> {
+        Err(Error::Usage(format!("--out {}: {what}", out.display())).into())
+    };
+    match std::fs::metadata(out) {
+        Ok(m) if !m.is_dir() => return refuse("exists and is not a directory".into()),
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if let Err(e) = std::fs::create_dir_all(out) {
+                return refuse(format!("cannot be created ({e})"));
+            }
+        }
+        Err(e) => return refuse(format!("cannot be read ({e})")),
+    }
+    if let Err(e) = staging_dir(out) {
+        return refuse(format!("no file can be created in it ({e})"));
+    }
+    for name in names {
+        let path = out.join(name);
+        let Ok(m) = std::fs::symlink_metadata(&path) else {
+            continue;
+        };
+        let t = m.file_type();
+        let expected_dir = name == REPORT_SRC;
+        let what = if t.is_symlink() {
+            Some("is a symbolic link")
+        } else if expected_dir && !t.is_dir() {
+            Some("is not a directory")
+        } else if !expected_dir && !t.is_file() {
+            Some("is not a regular file")
+        } else {
+            None
+        };
+        if let Some(what) = what {
+            return refuse(format!(
+                "{} {what}: refusing to replace it (remove it, or choose another --out)",
+                path.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A fresh directory inside `out`, created exclusively under a random name (mode 0700 on
+/// Unix), removed when dropped.
+fn staging_dir(out: &Path) -> std::io::Result<tempfile::TempDir> {
+    tempfile::Builder::new()
+        .prefix(".spancheck-tmp-")
+        .tempdir_in(out)
+}
+
+/// The files of one run, written into a staging directory inside `--out` and renamed into
+/// place together by [`OutputSet::commit`] (see the module docs).
+pub(crate) struct OutputSet {
+    out: PathBuf,
+    staging: tempfile::TempDir,
+    /// Entries written, in order: (name, is a directory).
+    entries: Vec<(String, bool)>,
+}
+
+impl OutputSet {
+    /// Creates `out` if needed and a fresh staging directory in it.
+    pub(crate) fn begin(out: &Path) -> anyhow::Result<Self> {
+        std::fs::create_dir_all(out).map_err(|source| Error::Io {
+            action: "create",
+            path: out.to_path_buf(),
             source,
         })?;
+        let staging = staging_dir(out).map_err(|source| Error::Io {
+            action: "create a temporary directory in",
+            path: out.to_path_buf(),
+            source,
+        })?;
+        Ok(Self {
+            out: out.to_path_buf(),
+            staging,
+            entries: Vec::new(),
+        })
     }
-    Ok(())
+
+    /// Writes file `name` of the set: created new in the staging directory, flushed to the
+    /// disk.
+    pub(crate) fn file(
+        &mut self,
+        name: &str,
+        f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    ) -> anyhow::Result<()> {
+        let path = self.reserve(name);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .map_err(|source| Error::Io {
+                action: "create",
+                path: path.clone(),
+                source,
+            })?;
+        let mut w = std::io::BufWriter::new(file);
+        f(&mut w)
+            .and_then(|()| w.flush())
+            .and_then(|()| w.get_ref().sync_all())
+            .map_err(|source| Error::Io {
+                action: "write",
+                path,
+                source,
+            })?;
+        Ok(())
+    }
+
+    /// The staging path of file `name`, for a writer that creates it itself (typst).
+    pub(crate) fn reserve(&mut self, name: &str) -> PathBuf {
+        self.entries.push((name.to_string(), false));
+        self.staging.path().join(name)
+    }
+
+    /// The staging path of directory `name` (its writer creates it and its contents).
+    pub(crate) fn dir(&mut self, name: &str) -> PathBuf {
+        self.entries.push((name.to_string(), true));
+        self.staging.path().join(name)
+    }
+
+    /// Leaves `names` out of the set (their staging files go with the staging directory).
+    pub(crate) fn forget(&mut self, names: &[&str]) {
+        self.entries.retain(|(n, _)| !names.contains(&n.as_str()));
+    }
+
+    /// Renames the set into `out`: the old `marker` removed first, then the entries of
+    /// `owned` that this set does not hold (an earlier run's reports), `marker` renamed in
+    /// last (see the module docs). An old directory under a name of the set is moved into the
+    /// staging directory and removed with it; nothing is followed through a symlink (a
+    /// symlink entry is replaced or removed itself).
+    pub(crate) fn commit(self, marker: &str, owned: &[&str]) -> anyhow::Result<()> {
+        let io = |action: &'static str, path: &Path| {
+            let path = path.to_path_buf();
+            move |source| Error::Io {
+                action,
+                path,
+                source,
+            }
+        };
+        let target = |name: &str| self.out.join(name);
+        match std::fs::remove_file(target(marker)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(io("remove", &target(marker))(e).into())
+            }
+            _ => {}
+        }
+        let old = self.staging.path().join(".old");
+        let move_aside = |name: &str| -> anyhow::Result<()> {
+            match std::fs::symlink_metadata(target(name)) {
+                Ok(m) if m.is_dir() => {
+                    std::fs::create_dir_all(&old).map_err(io("create", &old))?;
+                    std::fs::rename(target(name), old.join(name))
+                        .map_err(io("move aside", &target(name)))?;
+                }
+                Ok(_) => std::fs::remove_file(target(name)).map_err(io("remove", &target(name)))?,
+                Err(_) => {}
+            }
+            Ok(())
+        };
+        for name in owned {
+            if *name != marker && !self.entries.iter().any(|(n, _)| n == name) {
+                move_aside(name)?;
+            }
+        }
+        for (name, is_dir) in self.entries.iter().filter(|(n, _)| n != marker) {
+            let from = self.staging.path().join(name);
+            if std::fs::symlink_metadata(&from).is_err() {
+                continue;
+            }
+            if *is_dir {
+                move_aside(name)?;
+            }
+            std::fs::rename(&from, target(name)).map_err(io("rename into", &target(name)))?;
+        }
+        std::fs::rename(self.staging.path().join(marker), target(marker))
+            .map_err(io("rename into", &target(marker)))?;
+        // The renames themselves to the disk (a directory's entries are its contents).
+        if let Ok(d) = std::fs::File::open(&self.out) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    }
 }
 
-/// Creates `out` and writes one CSV per bridge of `results` into it.
-pub(crate) fn write_csvs(results: &AssessResults, out: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).map_err(|source| Error::Io {
-        action: "create",
-        path: out.to_path_buf(),
-        source,
-    })?;
-    for b in &results.bridges {
-        let path = out.join(format!("{}.csv", b.id));
-        write_atomically(&path, |w| AssessResults::write_bridge_csv(b, w))?;
-    }
-    Ok(())
-}
-
-/// Writes a file through a temporary sibling and a rename, so that no truncated file is ever
-/// left under the final name: the data are flushed to the disk (`fsync`) before the rename,
-/// so that after a crash or power loss the name holds either the old file or the whole new
-/// one, and a failed write removes its temporary file.
+/// Writes one file through a randomly named temporary sibling, created exclusively, and a
+/// rename, so that no truncated file is ever left under the final name: the data are flushed
+/// to the disk (`fsync`) before the rename, so that after a crash or power loss the name holds
+/// either the old file or the whole new one, and a failed write removes its temporary file.
+/// An existing `path` that is a symlink or anything but a regular file is refused, never
+/// replaced or written through.
+///
+/// # Errors
+/// [`Error::Usage`] for a symlink or special file (naming `what`, e.g. `--history`),
+/// [`Error::Io`] otherwise.
 pub(crate) fn write_atomically(
+    what: &str,
     path: &Path,
     f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> anyhow::Result<()> {
-    let tmp: PathBuf = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
-    ));
-    let file = std::fs::File::create(&tmp).map_err(|source| Error::Io {
-        action: "create",
-        path: tmp.clone(),
-        source,
-    })?;
+    check_replaceable(what, path)?;
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(&dir)
+        .map_err(|source| Error::Io {
+            action: "create a temporary file in",
+            path: dir.clone(),
+            source,
+        })?;
+    let (file, tmp) = tmp.into_parts();
     let mut w = std::io::BufWriter::new(file);
     let written = f(&mut w)
         .and_then(|()| w.flush())
         .and_then(|()| w.get_ref().sync_all());
     drop(w);
     if let Err(source) = written {
-        // Best effort: the write error is the one to report.
-        let _ = std::fs::remove_file(&tmp);
+        // Dropping the temporary path removes the file; the write error is the one to report.
         return Err(Error::Io {
             action: "write",
-            path: tmp,
+            path: path.to_path_buf(),
             source,
         }
         .into());
     }
-    std::fs::rename(&tmp, path).map_err(|source| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::Io {
-            action: "rename into",
-            path: path.to_path_buf(),
-            source,
-        }
+    tmp.persist(path).map_err(|e| Error::Io {
+        action: "rename into",
+        path: path.to_path_buf(),
+        source: e.error,
     })?;
+    Ok(())
+}
+
+/// Refuses (exit status 2) an existing `path` that is a symlink or not a regular file.
+///
+/// # Errors
+/// [`Error::Usage`] naming `what` and the path.
+pub(crate) fn check_replaceable(what: &str, path: &Path) -> anyhow::Result<()> {
+    if let Ok(m) = std::fs::symlink_metadata(path) {
+        let t = m.file_type();
+        let why = if t.is_symlink() {
+            Some("is a symbolic link")
+        } else if !t.is_file() {
+            Some("is not a regular file")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(Error::Usage(format!(
+                "{what} {}: {why}: refusing to replace it or to write through it",
+                path.display()
+            ))
+            .into());
+        }
+    }
     Ok(())
 }
 
@@ -265,32 +550,64 @@ impl SignoffArgs {
 
 #[cfg(test)]
 mod tests {
-    use super::write_atomically;
+    use super::{write_atomically, OutputSet};
     use std::io::Write;
 
-    /// A write that fails part-way leaves neither the final file nor its temporary sibling,
-    /// and an existing file under the name is kept; a write that succeeds replaces it whole.
+    fn entries(dir: &std::path::Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// A write that fails part-way leaves neither the final file nor a temporary one, and an
+    /// existing file under the name is kept; a write that succeeds replaces it whole.
     #[test]
     fn failed_write_leaves_no_file_and_keeps_the_old_one() {
-        let dir = std::env::temp_dir().join(format!("spancheck-atomic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("results.json");
-        let tmp = dir.join("results.json.tmp");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("results.json");
         let failing = |w: &mut std::io::BufWriter<std::fs::File>| {
             w.write_all(b"{\"partial\": ")?;
             Err(std::io::Error::other("disk full"))
         };
-        let err = write_atomically(&path, failing).unwrap_err();
+        let err = write_atomically("x", &path, failing).unwrap_err();
         assert!(format!("{err:#}").contains("disk full"), "{err:#}");
-        assert!(!path.exists() && !tmp.exists());
+        assert!(entries(dir.path()).is_empty());
 
-        write_atomically(&path, |w| w.write_all(b"old")).unwrap();
-        assert!(write_atomically(&path, failing).is_err());
+        write_atomically("x", &path, |w| w.write_all(b"old")).unwrap();
+        assert!(write_atomically("x", &path, failing).is_err());
         assert_eq!(std::fs::read(&path).unwrap(), b"old");
-        assert!(!tmp.exists());
-        write_atomically(&path, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(entries(dir.path()), ["results.json"]);
+        write_atomically("x", &path, |w| w.write_all(b"new")).unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"new");
-        assert!(!tmp.exists());
-        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(entries(dir.path()), ["results.json"]);
+    }
+
+    /// A set that fails before its commit changes nothing in `out` and leaves no staging
+    /// directory; a committed set replaces the old files, the marker with them.
+    #[test]
+    fn an_output_set_is_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path();
+        std::fs::write(out.join("results.json"), "old").unwrap();
+        std::fs::write(out.join("A.csv"), "old").unwrap();
+        {
+            let mut set = OutputSet::begin(out).unwrap();
+            set.file("A.csv", |w| w.write_all(b"new")).unwrap();
+            let e = set.file("B.csv", |_| Err(std::io::Error::other("disk full")));
+            assert!(e.is_err());
+            // Dropped without commit.
+        }
+        assert_eq!(entries(out), ["A.csv", "results.json"]);
+        assert_eq!(std::fs::read(out.join("A.csv")).unwrap(), b"old");
+        let mut set = OutputSet::begin(out).unwrap();
+        set.file("A.csv", |w| w.write_all(b"new")).unwrap();
+        set.file("results.json", |w| w.write_all(b"new")).unwrap();
+        set.commit("results.json", &[]).unwrap();
+        assert_eq!(entries(out), ["A.csv", "results.json"]);
+        assert_eq!(std::fs::read(out.join("results.json")).unwrap(), b"new");
+        assert_eq!(std::fs::read(out.join("A.csv")).unwrap(), b"new");
     }
 }

@@ -61,7 +61,9 @@ pub(super) fn run(a: &SelftestArgs) -> anyhow::Result<u8> {
     emit(&report.to_text())?;
     if let Some(path) = &a.report {
         let md = report.to_markdown();
-        write_atomically(path, |w| std::io::Write::write_all(w, md.as_bytes()))?;
+        write_atomically("--report", path, |w| {
+            std::io::Write::write_all(w, md.as_bytes())
+        })?;
     }
     eprintln!("selftest: {:.1} s", start.elapsed().as_secs_f64());
     Ok(if report.all_passed() {
@@ -82,7 +84,9 @@ fn run_sensitivity(a: &SelftestArgs) -> anyhow::Result<u8> {
     let md = study.to_markdown(Some(start.elapsed()));
     match &a.report {
         Some(path) => {
-            write_atomically(path, |w| std::io::Write::write_all(w, md.as_bytes()))?;
+            write_atomically("--report", path, |w| {
+                std::io::Write::write_all(w, md.as_bytes())
+            })?;
             emit(&format!(
                 "sensitivity: {} runs, written to {}\n",
                 study.runs,
@@ -110,13 +114,7 @@ fn run_seed_study(a: &SelftestArgs, results_path: &Path) -> anyhow::Result<u8> {
         path: results_path.to_path_buf(),
         source,
     })?;
-    let results: spancheck::assess::AssessResults = serde_json::from_str(&text).map_err(|e| {
-        Error::Usage(format!(
-            "{}: not a spancheck results file (schema {}): {e}",
-            results_path.display(),
-            spancheck::assess::SCHEMA_VERSION
-        ))
-    })?;
+    let results = spancheck::verify::parse_results(results_path, &text)?;
     // The section properties and coach geometry come from the inventory: it must be the one
     // the results were computed from.
     if let Some(m) = &results.manifest {
@@ -146,11 +144,11 @@ fn run_seed_study(a: &SelftestArgs, results_path: &Path) -> anyhow::Result<u8> {
         source,
     })?;
     for (name, svg) in &study.figures {
-        write_atomically(&fig_dir.join(name), |w| {
+        write_atomically("--report (figure)", &fig_dir.join(name), |w| {
             std::io::Write::write_all(w, svg.as_bytes())
         })?;
     }
-    write_atomically(report, |w| {
+    write_atomically("--report", report, |w| {
         std::io::Write::write_all(w, study.markdown.as_bytes())
     })?;
     emit(&format!(

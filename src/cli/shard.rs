@@ -44,6 +44,13 @@ pub(crate) struct ShardRun {
     started: Instant,
 }
 
+impl ShardRun {
+    /// The name of its partial file, `results.shard-K-of-N.json`.
+    pub(crate) fn file_name(&self) -> String {
+        Partial::file_name(self.spec.index, self.spec.count)
+    }
+}
+
 /// Resolves `--shard` (K/N or auto/N) and keeps only that shard's bridges in `inv`.
 pub(crate) fn select(
     text: &str,
@@ -74,9 +81,9 @@ pub(crate) fn select(
     })
 }
 
-/// Writes a shard's outputs into `out`: its bridges' CSVs and its partial file, each
-/// atomically, and nothing else (`merge` writes `results.json` and the reports). Returns the
-/// results back.
+/// Writes a shard's outputs into `out` as one set (`output::OutputSet`, the partial file
+/// renamed in last): its bridges' CSVs and its partial file, and nothing else (`merge` writes
+/// `results.json` and the reports). Returns the results back.
 pub(crate) fn write_partial(
     run: &ShardRun,
     codes_dir: &Path,
@@ -85,7 +92,8 @@ pub(crate) fn write_partial(
     out: &Path,
     threads: usize,
 ) -> anyhow::Result<AssessResults> {
-    output::write_csvs(&results, out)?;
+    let mut set = output::OutputSet::begin(out)?;
+    output::write_csvs(&mut set, &results)?;
     let partial = Partial {
         partial_schema_version: shard::PARTIAL_SCHEMA_VERSION,
         shard: ShardInfo {
@@ -102,8 +110,9 @@ pub(crate) fn write_partial(
         results,
     };
     let json = serde_json::to_string_pretty(&partial)? + "\n";
-    let path = out.join(Partial::file_name(run.spec.index, run.spec.count));
-    output::write_atomically(&path, |w| std::io::Write::write_all(w, json.as_bytes()))?;
+    let name = run.file_name();
+    set.file(&name, |w| std::io::Write::write_all(w, json.as_bytes()))?;
+    set.commit(&name, &[])?;
     Ok(partial.results)
 }
 
@@ -134,6 +143,27 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> anyhow::Result<u8> {
     let overrides = first.overrides.clone();
     let results = shard::merge(parts, &inv).map_err(Error::from)?;
     let signoff = a.signoff.resolve(&inv)?;
+    let reports = formats.iter().any(|f| *f != output::Format::Json);
+    output::check_out(
+        &a.out,
+        &output::output_names(
+            output::RESULTS_JSON,
+            inv.bridges.iter().map(|b| b.id.as_str()),
+            true,
+        ),
+    )?;
+    if reports {
+        // The reports re-run each bridge's governing run, one at a time.
+        let outline = spancheck::assess::outline(&inv, &codes, &overrides)?;
+        spancheck::bounds::check_sweep(
+            &inv,
+            &outline,
+            &overrides,
+            "the shards' speed grid",
+            spancheck::bounds::Concurrency::OneAtATime,
+        )
+        .map_err(Error::from)?;
+    }
     output::write_outputs(
         &inv, &codes, &overrides, &signoff, &results, &a.out, &formats,
     )?;

@@ -917,7 +917,7 @@ fn join_key(prefix: &str, key: &str) -> String {
 /// The dotted key path (with `[i]` for array items) of the innermost key or value whose span
 /// contains the error span. Containers are searched even when their own span does not cover the
 /// error, because an array of tables (`[[rule.example]]`) has no span of its own that does.
-fn key_path(table: &DeTable<'_>, span: &Range<usize>) -> Option<String> {
+pub(crate) fn key_path(table: &DeTable<'_>, span: &Range<usize>) -> Option<String> {
     for (key, value) in table {
         let name = key.get_ref().to_string();
         if contains(&key.span(), span) {

@@ -114,7 +114,7 @@ impl BeamMesh {
 #[must_use]
 pub fn uniform_nodes(x0: f64, x1: f64, target: f64, min_elements: usize) -> Vec<f64> {
     let len = x1 - x0;
-    let n = ((len / target).round() as usize).max(min_elements).max(1);
+    let n = element_count(len, target, min_elements);
     (0..=n)
         .map(|i| {
             if i == n {
@@ -124,6 +124,29 @@ pub fn uniform_nodes(x0: f64, x1: f64, target: f64, min_elements: usize) -> Vec<
             }
         })
         .collect()
+}
+
+/// Number of elements [`uniform_nodes`] puts on a length `len` for target element length
+/// `target` (at least `min_elements`, at least 1).
+#[must_use]
+pub fn element_count(len: f64, target: f64, min_elements: usize) -> usize {
+    ((len / target).round() as usize).max(min_elements).max(1)
+}
+
+/// Number of nodes of the beam the axles run on, as [`Structure`] builds it: the deck alone,
+/// or (`with_track`) the rail over approach – span – approach of `approach_m` each. Lets a
+/// resource estimate size a structure without building it.
+#[must_use]
+pub fn running_nodes(bridge: &Bridge, with_track: bool, approach_m: f64) -> usize {
+    let h = bridge.element_length_m;
+    let deck = element_count(bridge.span_m, h, 2) + 1;
+    if with_track {
+        // The lengths as `build` computes them (the right approach's in floating point).
+        let l = bridge.span_m;
+        deck + element_count(0.0 - (-approach_m), h, 1) + element_count((l + approach_m) - l, h, 1)
+    } else {
+        deck
+    }
 }
 
 /// Rayleigh damping coefficients `C = α·M + β·K` (seed Eq. 8–9).

@@ -2,8 +2,13 @@
 //!
 //! The file is deserialised into "raw" types that mirror the TOML (every key carries its unit in
 //! its name, unknown keys are rejected) and then validated into the model types of
-//! [`crate::model`]. Every value is checked for being finite and in a plausible range; an error
-//! names the file, the line and column, the key and what was expected.
+//! [`crate::model`]. Every value is checked for being finite and in a plausible range (the
+//! numbers that size the computation — speeds, time step, element counts, coaches per train,
+//! seeds — against the documented bounds of [`crate::bounds`]); an error names the file, the
+//! line and column, the key path (`bridge[2].span_m`, also for a value of the wrong type, a
+//! duplicate key or an integer out of range) and what was expected. Ids name files (one CSV
+//! per bridge): they must be safe file names on every system and unique ignoring case. Values
+//! echoed in a message are cut to 64 characters.
 
 use std::path::Path;
 
@@ -14,6 +19,7 @@ use super::{
     Analysis, Bridge, CoachParams, Inventory, Signoff, SignoffEntry, SiteConditions, Sweep,
     TrackClass, TrackFoundationBasis, Train, TrainCoach, Vehicle,
 };
+use crate::bounds::{self, quote, Bound};
 use crate::error::{line_col, Error, InputError, Result};
 
 #[derive(Debug, Deserialize)]
@@ -197,21 +203,56 @@ impl Ctx<'_> {
         }
     }
 
+    /// Checks a number against a documented bound of [`crate::bounds`].
+    fn bounded(&self, v: &Spanned<f64>, key: &str, owner: &str, bound: &Bound) -> Result<f64> {
+        bound.check(*v.get_ref()).map_err(|e| {
+            self.err_at(
+                Some(v.span().start),
+                format!("{owner}.{key}"),
+                e.to_string(),
+            )
+        })
+    }
+
+    /// Checks a count (an integer key) against a documented bound.
+    fn count(&self, v: &Spanned<i64>, key: &str, owner: &str, bound: &Bound) -> Result<usize> {
+        bound.check_count(i128::from(*v.get_ref())).map_err(|e| {
+            self.err_at(
+                Some(v.span().start),
+                format!("{owner}.{key}"),
+                e.to_string(),
+            )
+        })
+    }
+
+    /// An id: it names a file (`<bridge id>.csv`) and appears in reports, so it is 1–64
+    /// characters of A–Z, a–z, 0–9, '-', '_', '.', begins with a letter or a digit (no `.`,
+    /// `..`, hidden file or option-like name), and is not a device name Windows reserves.
     fn id(&self, v: &Spanned<String>, owner: &str) -> Result<String> {
         let s = v.get_ref();
         let ok = !s.is_empty()
             && s.len() <= 64
+            && s.starts_with(|c: char| c.is_ascii_alphanumeric())
             && s.chars()
                 .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
-        if ok {
-            Ok(s.clone())
-        } else {
-            Err(self.err_at(
-                Some(v.span().start),
-                format!("{owner}.id"),
-                format!("expected 1–64 characters of A–Z, a–z, 0–9, '-', '_' or '.', got {s:?}"),
-            ))
+        let err = |message: String| {
+            Err(self.err_at(Some(v.span().start), format!("{owner}.id"), message))
+        };
+        if !ok {
+            return err(format!(
+                "expected 1–64 characters of A–Z, a–z, 0–9, '-', '_' or '.', beginning with a \
+                 letter or a digit (an id names a file), got {}",
+                quote(s)
+            ));
         }
+        if is_reserved_device_name(s) {
+            return err(format!(
+                "{} is a device name Windows reserves (CON, PRN, AUX, NUL, COM0–9, LPT0–9, with \
+                 any extension): its CSV could not be written there",
+                quote(s)
+            ));
+        }
+        Ok(s.clone())
     }
 }
 
@@ -256,10 +297,18 @@ pub fn load_keep_going(path: &Path) -> Result<(Inventory, Vec<InputError>)> {
 fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Vec<InputError>)> {
     let cx = Ctx { path, src };
     let raw: RawInventory = toml::from_str(src).map_err(|e| {
+        let key = e
+            .span()
+            .and_then(|at| key_path(src, &at))
+            .map(|k| shorten(&k, 120))
+            .unwrap_or_default();
         cx.err_at(
             e.span().map(|s| s.start),
-            String::new(),
-            format!("invalid inventory TOML: {}", e.message()),
+            key,
+            format!(
+                "invalid inventory TOML: {}",
+                shorten(e.message().trim(), 300)
+            ),
         )
     })?;
 
@@ -268,16 +317,20 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
     let mut bridges = Vec::with_capacity(raw.bridges.len());
     let mut invalid = Vec::new();
     for (i, b) in raw.bridges.iter().enumerate() {
-        let checked = validate_bridge(&cx, i, b).and_then(|bridge| {
-            check_unique(
-                &cx,
-                bridges.iter().map(|x: &Bridge| &x.id),
-                &bridge.id,
-                &b.get_ref().id,
-                "bridge",
-            )
-            .map(|()| bridge)
-        });
+        let checked = validate_bridge(&cx, i, b)
+            .and_then(|bridge| {
+                check_elements(&cx, &bridge, b, &analysis, !raw.tracks.is_empty()).map(|()| bridge)
+            })
+            .and_then(|bridge| {
+                check_unique(
+                    &cx,
+                    bridges.iter().map(|x: &Bridge| &x.id),
+                    &bridge.id,
+                    &b.get_ref().id,
+                    ("bridge", i),
+                )
+                .map(|()| bridge)
+            });
         match checked {
             Ok(bridge) => bridges.push(bridge),
             Err(Error::Input(e)) if keep_going => invalid.push(e),
@@ -292,7 +345,7 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
             vehicles.iter().map(|x: &Vehicle| &x.id),
             &vehicle.id,
             &v.get_ref().id,
-            "vehicle",
+            ("vehicle", i),
         )?;
         vehicles.push(vehicle);
     }
@@ -304,7 +357,7 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
             trains.iter().map(|x: &Train| &x.id),
             &train.id,
             &t.get_ref().id,
-            "train",
+            ("train", i),
         )?;
         trains.push(train);
     }
@@ -316,7 +369,7 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
             tracks.iter().map(|x: &TrackClass| &x.id),
             &track.id,
             &t.get_ref().id,
-            "track",
+            ("track", i),
         )?;
         tracks.push(track);
     }
@@ -364,7 +417,7 @@ fn validate_signoff(cx: &Ctx<'_>, raw: Option<RawSignoff>) -> Result<Signoff> {
             Some(d) => Err(cx.err_at(
                 Some(d.span().start),
                 format!("signoff.{key}"),
-                format!("expected a date YYYY-MM-DD, got {:?}", d.get_ref()),
+                format!("expected a date YYYY-MM-DD, got {}", quote(d.get_ref())),
             )),
         }
     };
@@ -423,13 +476,14 @@ fn validate_sweep(
     let r = raw.get_ref();
     let o = "sweep";
     if let Some(v) = &r.speed_min_m_per_s {
-        s.speed_min_m_per_s = cx.num(v, "speed_min_m_per_s", o, 0.5, 200.0, "m/s")?;
+        s.speed_min_m_per_s = cx.bounded(v, "speed_min_m_per_s", o, &bounds::SPEED_M_PER_S)?;
     }
     if let Some(v) = &r.speed_max_m_per_s {
-        s.speed_max_m_per_s = cx.num(v, "speed_max_m_per_s", o, 0.5, 200.0, "m/s")?;
+        s.speed_max_m_per_s = cx.bounded(v, "speed_max_m_per_s", o, &bounds::SPEED_M_PER_S)?;
     }
     if let Some(v) = &r.speed_step_m_per_s {
-        s.speed_step_m_per_s = cx.num(v, "speed_step_m_per_s", o, 0.01, 100.0, "m/s")?;
+        s.speed_step_m_per_s =
+            cx.bounded(v, "speed_step_m_per_s", o, &bounds::SPEED_STEP_M_PER_S)?;
     }
     if s.speed_max_m_per_s < s.speed_min_m_per_s {
         return Err(cx.err_at(
@@ -441,6 +495,24 @@ fn validate_sweep(
             ),
         ));
     }
+    let grid = (
+        s.speed_min_m_per_s,
+        s.speed_max_m_per_s,
+        s.speed_step_m_per_s,
+    );
+    let count = bounds::grid_count(grid);
+    if let Err(e) = bounds::GRID_SPEEDS.check_count(count as i128) {
+        return Err(cx.err_at(
+            r.speed_step_m_per_s
+                .as_ref()
+                .map_or(Some(raw.span().start), |v| Some(v.span().start)),
+            "sweep.speed_step_m_per_s".into(),
+            format!(
+                "the grid {}:{}:{} m/s has {count} speeds: {}",
+                grid.0, grid.1, grid.2, e
+            ),
+        ));
+    }
     if let Some(v) = &r.tracks {
         let mut list = Vec::new();
         for (id, at) in strings(v) {
@@ -448,7 +520,7 @@ fn validate_sweep(
                 return Err(cx.err_at(
                     Some(at),
                     "sweep.tracks".into(),
-                    format!("no [[track]] with id {id:?} (or \"none\")"),
+                    format!("no [[track]] with id {} (or \"none\")", quote(&id)),
                 ));
             }
             list.push(id);
@@ -470,7 +542,7 @@ fn validate_sweep(
             return Err(cx.err_at(
                 Some(t.span().start),
                 "sweep.train".into(),
-                format!("no [[train]] with id {:?}", t.get_ref()),
+                format!("no [[train]] with id {}", quote(t.get_ref())),
             ));
         }
         s.train = Some(t.get_ref().clone());
@@ -483,7 +555,8 @@ fn validate_sweep(
                     Some(m.span().start),
                     "sweep.model".into(),
                     format!(
-                        "expected \"coach\", \"sprung-mass\" or \"moving-force\", got {other:?}"
+                        "expected \"coach\", \"sprung-mass\" or \"moving-force\", got {}",
+                        quote(other)
                     ),
                 ))
             }
@@ -515,11 +588,11 @@ fn validate_sweep(
             }
             seeds.push(n as u64);
         }
-        if seeds.is_empty() {
+        if let Err(e) = bounds::SEEDS.check_count(seeds.len() as i128) {
             return Err(cx.err_at(
                 Some(v.span().start),
                 "sweep.seeds".into(),
-                "expected at least one seed".into(),
+                format!("the number of seeds: {e}"),
             ));
         }
         s.seeds = seeds;
@@ -528,7 +601,7 @@ fn validate_sweep(
         s.rule_sets = Some(strings(v).into_iter().map(|x| x.0).collect());
     }
     if let Some(v) = &r.proposed_speed_kmh {
-        s.proposed_speed_kmh = Some(cx.num(v, "proposed_speed_kmh", o, 1.0, 700.0, "km/h")?);
+        s.proposed_speed_kmh = Some(cx.bounded(v, "proposed_speed_kmh", o, &bounds::SPEED_KMH)?);
     }
     if let Some(b) = r.resonance_refinement {
         s.resonance_refinement = b;
@@ -565,7 +638,7 @@ fn choice(
         Some(s) => Err(cx.err_at(
             Some(s.span().start),
             format!("{owner}.{key}"),
-            format!("expected one of {allowed:?}, got {:?}", s.get_ref()),
+            format!("expected one of {allowed:?}, got {}", quote(s.get_ref())),
         )),
     }
 }
@@ -575,16 +648,25 @@ fn check_unique<'a>(
     mut existing: impl Iterator<Item = &'a String>,
     id: &str,
     at: &Spanned<String>,
-    what: &str,
+    (what, index): (&str, usize),
 ) -> Result<()> {
-    if existing.any(|e| e == id) {
-        Err(cx.err_at(
+    match existing.find(|e| e.eq_ignore_ascii_case(id)) {
+        Some(e) if e == id => Err(cx.err_at(
             Some(at.span().start),
-            format!("{what}.id"),
-            format!("duplicate {what} id {id:?}: ids must be unique"),
-        ))
-    } else {
-        Ok(())
+            format!("{what}[{index}].id"),
+            format!("duplicate {what} id {}: ids must be unique", quote(id)),
+        )),
+        Some(e) => Err(cx.err_at(
+            Some(at.span().start),
+            format!("{what}[{index}].id"),
+            format!(
+                "duplicate {what} id {} ({} differs only in case): ids must be unique ignoring \
+                 case, as their files would be one on a case-insensitive file system",
+                quote(id),
+                quote(e)
+            ),
+        )),
+        None => Ok(()),
     }
 }
 
@@ -594,7 +676,7 @@ fn validate_analysis(cx: &Ctx<'_>, raw: Option<&Spanned<RawAnalysis>>) -> Result
     let raw = raw.get_ref();
     let o = "analysis";
     if let Some(v) = &raw.dt_s {
-        a.dt_s = cx.num(v, "dt_s", o, 1e-6, 0.05, "s")?;
+        a.dt_s = cx.bounded(v, "dt_s", o, &bounds::DT_S)?;
     }
     if let Some(v) = &raw.newmark_beta {
         a.newmark_beta = cx.num(v, "newmark_beta", o, 0.0, 0.5, "")?;
@@ -638,6 +720,11 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
      -> Result<Option<f64>> {
         v.as_ref()
             .map(|x| cx.num(x, key, &o, lo, hi, unit))
+            .transpose()
+    };
+    let speed = |v: &Option<Spanned<f64>>, key: &str| -> Result<Option<f64>> {
+        v.as_ref()
+            .map(|x| cx.bounded(x, key, &o, &bounds::SPEED_KMH))
             .transpose()
     };
     // Allowed values come from the rule tables' selector registry, the single source.
@@ -688,20 +775,8 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
         name: r.name.clone(),
         line: r.line.clone(),
         chainage_km: opt(&r.chainage_km, "chainage_km", -1e5, 1e5, "km")?,
-        current_speed_kmh: opt(
-            &r.current_speed_kmh,
-            "current_speed_kmh",
-            1.0,
-            700.0,
-            "km/h",
-        )?,
-        proposed_speed_kmh: opt(
-            &r.proposed_speed_kmh,
-            "proposed_speed_kmh",
-            1.0,
-            700.0,
-            "km/h",
-        )?,
+        current_speed_kmh: speed(&r.current_speed_kmh, "current_speed_kmh")?,
+        proposed_speed_kmh: speed(&r.proposed_speed_kmh, "proposed_speed_kmh")?,
         girder_spacing_m: opt(&r.girder_spacing_m, "girder_spacing_m", 0.3, 20.0, "m")?,
         site,
         span_m,
@@ -740,6 +815,47 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
         element_length_m,
         id,
     })
+}
+
+/// The element count of the beam the axles run on (the span, plus both approaches when the
+/// inventory has track classes) against [`bounds::ELEMENTS`].
+fn check_elements(
+    cx: &Ctx<'_>,
+    bridge: &Bridge,
+    raw: &Spanned<RawBridge>,
+    analysis: &Analysis,
+    with_track: bool,
+) -> Result<()> {
+    let nodes = crate::fe::running_nodes(bridge, with_track, analysis.approach_length_m);
+    match bounds::ELEMENTS.check_count(nodes as i128 - 1) {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            let r = raw.get_ref();
+            let at = r
+                .element_length_m
+                .as_ref()
+                .unwrap_or(&r.span_m)
+                .span()
+                .start;
+            let over = if with_track {
+                format!(
+                    "the span and the two approaches of [analysis] approach_length_m = {} m",
+                    analysis.approach_length_m
+                )
+            } else {
+                "the span".to_string()
+            };
+            Err(cx.err_at(
+                Some(at),
+                format!("bridge {}.element_length_m", quote(&bridge.id)),
+                format!(
+                    "element_length_m = {} m puts {} elements on {over}: {e}",
+                    bridge.element_length_m,
+                    nodes - 1
+                ),
+            ))
+        }
+    }
 }
 
 fn validate_vehicle(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawVehicle>) -> Result<Vehicle> {
@@ -868,24 +984,31 @@ fn validate_train(
             return Err(cx.err_at(
                 Some(c.vehicle.span().start),
                 format!("{o}.coaches.vehicle"),
-                format!("no [[vehicle]] with id {name:?} (known: {known:?})"),
+                format!(
+                    "no [[vehicle]] with id {} (known: {})",
+                    quote(name),
+                    bounds::quote_list(known)
+                ),
             ));
         };
         let count = match &c.count {
-            Some(n) if (1..=100).contains(n.get_ref()) => *n.get_ref() as usize,
-            Some(n) => {
-                return Err(cx.err_at(
-                    Some(n.span().start),
-                    format!("{o}.coaches.count"),
-                    format!(
-                        "expected a whole number of coaches in [1, 100], got {}",
-                        n.get_ref()
-                    ),
-                ))
-            }
+            Some(n) => cx.count(n, "coaches.count", &o, &bounds::COACHES_PER_TRAIN)?,
             None => 1,
         };
         coaches.push(TrainCoach { vehicle: vi, count });
+        // The bound is on the whole train: many entries of many coaches are one long train.
+        let total: usize = coaches.iter().map(|c| c.count).sum();
+        if let Err(e) = bounds::COACHES_PER_TRAIN.check_count(total as i128) {
+            let at = c
+                .count
+                .as_ref()
+                .map_or(c.vehicle.span().start, |n| n.span().start);
+            return Err(cx.err_at(
+                Some(at),
+                format!("{o}.coaches"),
+                format!("the coaches of the whole train, up to this entry: {e}"),
+            ));
+        }
     }
     if coaches.is_empty() {
         return Err(cx.err_at(
@@ -996,4 +1119,73 @@ fn validate_track(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawTrack>) -> Result<Tra
         basis,
         id,
     })
+}
+
+/// The key path (`bridge[2].span_m`) of the value or key at byte range `at` of `src`, from a
+/// best-effort parse of the document (it holds every key up to a syntax error, and the first
+/// of two duplicate keys, whose table then contains the second).
+fn key_path(src: &str, at: &std::ops::Range<usize>) -> Option<String> {
+    let (root, _) = toml::de::DeTable::parse_recoverable(src);
+    crate::codes::table::key_path(root.get_ref(), at)
+        .filter(|k| !k.is_empty())
+        .or_else(|| key_path_in_text(src, at.start))
+}
+
+/// The key path at byte `offset` read from the text, for the errors the parsed tree cannot
+/// place (a syntax error or the second of two duplicate keys): the key that starts the line,
+/// under the last table header before it (`[[bridge]]` headers counted from 0).
+fn key_path_in_text(src: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(src.len());
+    let before = src.get(..offset)?;
+    let line_start = before.rfind('\n').map_or(0, |p| p + 1);
+    let line = src[line_start..].lines().next().unwrap_or("");
+    let bare = |k: &str| {
+        !k.is_empty()
+            && k.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    let key = line
+        .trim_start()
+        .split(|c: char| c == '=' || c.is_whitespace())
+        .next()
+        .filter(|k| bare(k));
+    let mut header: Option<String> = None;
+    let mut arrays: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
+    for l in src[..line_start].lines() {
+        let t = l.trim();
+        if let Some(name) = t.strip_prefix("[[").and_then(|t| t.split("]]").next()) {
+            let name = name.trim().to_string();
+            let i = arrays.entry(name.clone()).or_insert(0);
+            header = Some(format!("{name}[{i}]"));
+            *i += 1;
+        } else if let Some(name) = t.strip_prefix('[').and_then(|t| t.split(']').next()) {
+            header = Some(name.trim().to_string());
+        }
+    }
+    match (header, key) {
+        (Some(h), Some(k)) => Some(format!("{h}.{k}")),
+        (Some(h), None) => Some(h),
+        (None, k) => k.map(str::to_string),
+    }
+}
+
+/// A parser message or key path cut to `keep` characters (the parser may quote a whole long
+/// key or value).
+fn shorten(text: &str, keep: usize) -> String {
+    let n = text.chars().count();
+    if n <= keep {
+        text.to_string()
+    } else {
+        let head: String = text.chars().take(keep).collect();
+        format!("{head}… ({n} characters)")
+    }
+}
+
+/// Device names Windows reserves in any directory, with or without an extension.
+fn is_reserved_device_name(id: &str) -> bool {
+    let stem = id.split('.').next().unwrap_or(id).to_ascii_uppercase();
+    matches!(stem.as_str(), "CON" | "PRN" | "AUX" | "NUL")
+        || (stem.len() == 4
+            && (stem.starts_with("COM") || stem.starts_with("LPT"))
+            && stem.as_bytes()[3].is_ascii_digit())
 }

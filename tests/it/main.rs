@@ -10,6 +10,7 @@ mod common;
 mod fe_eigen;
 mod fe_frequencies;
 mod fe_matrices;
+mod hostile;
 mod inventory_errors;
 mod moving_force_limits;
 mod report;
