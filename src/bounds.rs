@@ -224,15 +224,118 @@ pub const COACHES_PER_TRAIN: Bound = Bound {
              coaches (U). Per-step work and the histories grow with the coaches",
 };
 
-/// Irregularity seeds of a sweep (`[sweep] seeds`, how many).
-pub const SEEDS: Bound = Bound {
-    name: "seeds",
+/// Axles of a train given as axle loads (`[[train]] axles = [...]`).
+pub const AXLES_PER_TRAIN: Bound = Bound {
+    name: "axles per train",
+    lo: 1.0,
+    hi: 2000.0,
+    unit: "",
+    whole: true,
+    reason: "five times the 400 axles of a 100-coach train of four-axle coaches (the \
+             coach bound); the moving-force run's work per step grows with the axles",
+};
+
+/// Trains of a sweep (`[sweep] trains = [...]`).
+pub const TRAINS_PER_SWEEP: Bound = Bound {
+    name: "trains per sweep",
     lo: 1.0,
     hi: 100.0,
     unit: "",
     whole: true,
-    reason: "every seed repeats every run; 100 realisations give a mean and a characteristic \
-             value to a few percent",
+    reason: "every train repeats the whole sweep; 100 is more than a line's rolling stock \
+             classes (U)",
+};
+
+/// Irregularity seeds of a sweep (`[sweep] seeds`, as a count or the length of a list;
+/// [`crate::model::inventory::MAX_SEEDS`]).
+pub const SEEDS: Bound = Bound {
+    name: "seeds",
+    lo: 1.0,
+    hi: 1000.0,
+    unit: "",
+    whole: true,
+    reason: "every seed repeats every run (and every solution-check re-run), which the \
+             resource estimate bounds; 1,000 realisations put a percentile or a \
+             characteristic value within a few tenths of a percent of its limit",
+};
+
+/// `[assessment] speed_margin_factor`: the margin speed is the proposed (and the current)
+/// speed times it, assessed like any other.
+pub const SPEED_MARGIN_FACTOR: Bound = Bound {
+    name: "speed margin factor",
+    lo: 1.0,
+    hi: 2.0,
+    unit: "",
+    whole: false,
+    reason: "a factor on the line speed (EN 1991-2 6.4.6.2(1) checks to 1.2 × the maximum \
+             line speed, V1); the margin speed itself must also lie in the speed bound",
+};
+
+/// `[assessment] speed_resolution_kmh`: bisection of the limit speed stops at it (or after
+/// [`crate::assess::MAX_BISECTION_ROUNDS`] rounds).
+pub const SPEED_RESOLUTION_KMH: Bound = Bound {
+    name: "speed resolution",
+    lo: 0.1,
+    hi: 20.0,
+    unit: "km/h",
+    whole: false,
+    reason: "below 0.1 km/h the rounds run out first (12 halvings of a 400 km/h bracket \
+             reach 0.1 km/h); a permissible speed is posted in steps of 5 or 10 km/h (U)",
+};
+
+/// `[assessment] solution_check_tolerance`: the largest relative change of a governing
+/// number under dt/2 and h/2.
+pub const SOLUTION_CHECK_TOLERANCE: Bound = Bound {
+    name: "solution check tolerance",
+    lo: 1e-4,
+    hi: 0.5,
+    unit: "(relative change)",
+    whole: false,
+    reason: "below 1e-4 the rounding of the solver and the sampling of the peaks decide; a \
+             change of 50 % is no longer a check",
+};
+
+/// Rule-set ids in one list (`[assessment]` or a bridge's `governing_rule_sets`,
+/// `informative_rule_sets`, `--governing-rule-sets`, `--informative-rule-sets`).
+pub const RULE_SETS: Bound = Bound {
+    name: "rule sets per list",
+    lo: 0.0,
+    hi: 64.0,
+    unit: "",
+    whole: true,
+    reason: "more than the tables of `codes/` (13); each id is 1–64 characters",
+};
+
+/// Files of the train library directory (`--trains DIR`, its `*.toml`).
+pub const LIBRARY_FILES: Bound = Bound {
+    name: "train library files",
+    lo: 0.0,
+    hi: 1000.0,
+    unit: "",
+    whole: true,
+    reason: "every file is read and validated by every command that loads the library; \
+             the shipped library has 2",
+};
+
+/// Size of one input file: the inventory and each train library file.
+pub const INPUT_FILE_BYTES: Bound = Bound {
+    name: "input file size",
+    lo: 0.0,
+    hi: 16_777_216.0,
+    unit: "bytes",
+    whole: true,
+    reason: "16 MiB is a thousand times the seed inventory (10 kB) and ~100,000 bridges; \
+             the whole file is read and parsed before validation",
+};
+
+/// Size of the train library directory's files together.
+pub const LIBRARY_BYTES: Bound = Bound {
+    name: "train library size",
+    lo: 0.0,
+    hi: 67_108_864.0,
+    unit: "bytes",
+    whole: true,
+    reason: "64 MiB, the library is read whole by every command (the shipped one is 13 kB)",
 };
 
 /// Worker threads (`--jobs`).
@@ -268,7 +371,7 @@ pub const MODES: Bound = Bound {
 };
 
 /// Every bound, in the order of `docs/limits.md`.
-pub const ALL: [&Bound; 11] = [
+pub const ALL: [&Bound; 20] = [
     &SPEED_M_PER_S,
     &SPEED_KMH,
     &SPEED_STEP_M_PER_S,
@@ -276,7 +379,16 @@ pub const ALL: [&Bound; 11] = [
     &DT_S,
     &ELEMENTS,
     &COACHES_PER_TRAIN,
+    &AXLES_PER_TRAIN,
+    &TRAINS_PER_SWEEP,
     &SEEDS,
+    &SPEED_MARGIN_FACTOR,
+    &SPEED_RESOLUTION_KMH,
+    &SOLUTION_CHECK_TOLERANCE,
+    &RULE_SETS,
+    &LIBRARY_FILES,
+    &INPUT_FILE_BYTES,
+    &LIBRARY_BYTES,
     &THREADS,
     &VERIFY_SAMPLE,
     &MODES,
@@ -301,6 +413,12 @@ pub const MAX_STEPS_PER_RUN: usize = 5_000_000;
 /// machine. The 28-span viaduct of a later issue at 2 m/s needs ~3.4e9.
 pub const MAX_DOF_STEPS_PER_RUN: f64 = 1e10;
 
+/// Most structural DOF × time steps of a whole sweep (every run of every seed, track and
+/// speed, the bisection probes and the solution check's re-runs): 33 hours on one thread at
+/// the benchmark's 0.012 µs per DOF and step. The seed study needs ~1e11; a network beyond
+/// the ceiling is sharded (`--shard K/N`: each shard is estimated alone).
+pub const MAX_DOF_STEPS_PER_SWEEP: f64 = 1e13;
+
 /// Ceiling of the estimated peak memory, bytes (8 GiB): within a 16 GB workstation with room
 /// for the system. A larger inventory is sharded (`--shard`), a long run made coarser.
 pub const MAX_MEMORY_BYTES: u64 = 8 << 30;
@@ -324,6 +442,15 @@ pub enum BoundsError {
         option: String,
         /// What was expected and what was given.
         problem: OutOfRange,
+    },
+    /// A list given on the command line (or read back) is malformed: too long, an empty or
+    /// overlong entry, an entry twice.
+    #[error("{option}: {message}")]
+    List {
+        /// The option or field, with the entry's index where one is at fault.
+        option: String,
+        /// What is wrong.
+        message: String,
     },
     /// The crossing rule ([`MIN_CROSSING_STEPS`]).
     #[error(
@@ -369,13 +496,17 @@ pub struct Estimate {
     pub longest: (String, String, f64, usize),
     /// The largest run in DOF × steps: (bridge, track, DOFs, steps).
     pub heaviest: (String, String, usize, usize),
+    /// Structural DOF × steps of every run together (the bisection probes and the solution
+    /// check's re-runs counted at their longest).
+    pub total_dof_steps: f64,
     /// Held through the sweep: the receptance tables (32 B × running-beam nodes²) and the
     /// banded matrices (M, C, K, the effective matrix, its factors and the fused M/C
     /// product, ten `n × 8` bands) of every (bridge, track) structure, and the irregularity
     /// profiles (40 B per 0.05 m sample), bytes.
     pub shared_bytes: u64,
-    /// One run's histories (8 B × (steps + 1) × (3 + 6 per vehicle unit)) and metrics working
-    /// memory ([`METRICS_BYTES_PER_STEP`]), the largest run, bytes.
+    /// One run's histories (8 B × (steps + 1) × (3 + 6 per vehicle unit + one per deck node,
+    /// the whole-deck acceleration record)) and metrics working memory
+    /// ([`METRICS_BYTES_PER_STEP`]), the largest run, bytes.
     pub per_run_bytes: u64,
     /// The modal analysis of the largest deck (three `n × 4` bands and the Lanczos basis,
     /// 16 B × n × min(n, [`crate::fe::eigen::MAX_KRYLOV`])), bytes.
@@ -391,10 +522,11 @@ impl fmt::Display for Estimate {
         let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
         write!(
             f,
-            "{} runs; longest {} steps (bridge {}, track {}, {} m/s); heaviest {:.2e} DOF·steps \
-             ({} DOFs × {} steps, bridge {}, track {}); peak memory {:.2} GiB = {:.2} GiB held \
+            "{} runs, {:.2e} DOF·steps in all; longest {} steps (bridge {}, track {}, {} m/s); \
+             heaviest {:.2e} DOF·steps ({} DOFs × {} steps, bridge {}, track {}); peak memory {:.2} GiB = {:.2} GiB held \
              through the sweep + {} × {:.2} GiB per run (modal analysis {:.2} GiB)",
             self.runs,
+            self.total_dof_steps,
             self.longest.3,
             quote(&self.longest.0),
             quote(&self.longest.1),
@@ -496,6 +628,54 @@ pub fn grid_count(grid: (f64, f64, f64)) -> usize {
     }
 }
 
+/// Checks a list of rule-set ids (an inventory's or a command line's): at most
+/// [`RULE_SETS`] of them, each 1–64 characters, none twice. The error gives the index of the
+/// offending id (None: the list) and the message, values cut with [`quote`].
+///
+/// # Errors
+/// `(index, message)`.
+pub fn check_rule_set_list<'a>(
+    ids: impl IntoIterator<Item = &'a str>,
+) -> Result<Vec<String>, (Option<usize>, String)> {
+    let ids: Vec<&str> = ids.into_iter().collect();
+    if let Err(e) = RULE_SETS.check_count(ids.len() as i128) {
+        return Err((None, format!("the number of rule sets: {e}")));
+    }
+    let mut out: Vec<String> = Vec::with_capacity(ids.len());
+    for (k, id) in ids.into_iter().enumerate() {
+        if id.trim().is_empty() || id.chars().count() > 64 {
+            return Err((
+                Some(k),
+                format!(
+                    "expected rule-set ids (code ids or table file stems) of 1–64 characters, \
+                     got {}",
+                    quote(id)
+                ),
+            ));
+        }
+        if out.iter().any(|o| o == id) {
+            return Err((Some(k), format!("rule set {} is listed twice", quote(id))));
+        }
+        out.push(id.to_string());
+    }
+    Ok(out)
+}
+
+/// [`check_rule_set_list`] for a command-line option (or a field read back from a results or
+/// partial file): the error names it and the offending entry.
+///
+/// # Errors
+/// [`BoundsError::List`].
+pub fn rule_set_option(option: &str, ids: &[String]) -> Result<Vec<String>, BoundsError> {
+    check_rule_set_list(ids.iter().map(String::as_str)).map_err(|(k, message)| BoundsError::List {
+        option: match k {
+            Some(k) => format!("{option}[{k}]"),
+            None => option.to_string(),
+        },
+        message,
+    })
+}
+
 /// The crossing rule for one bridge and speed.
 ///
 /// # Errors
@@ -540,26 +720,128 @@ pub struct StructureSize {
     pub dofs: usize,
     /// Deck DOFs (the modal analysis).
     pub deck_dofs: usize,
+    /// Deck nodes with a vertical DOF (the whole-deck record keeps an acceleration history
+    /// of each).
+    pub deck_nodes: usize,
     /// First natural frequency of the bare span, Hz.
     pub f1_hz: f64,
-    /// The speeds run on it, m/s.
+    /// The EN 1990 A2 deck filter's cut-off, Hz (the time-step rule).
+    pub f_cut_hz: f64,
+    /// The speeds run on it before bisection, m/s.
     pub speeds_m_per_s: Vec<f64>,
+    /// Nodes of the running beam of the same structure at half the element length (the
+    /// solution check's h/2 re-runs).
+    pub fine_running_nodes: usize,
 }
 
 /// What the estimate needs of a sweep besides its structures.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepSize {
-    /// Time step, s.
+    /// Time step, s: the upper bound `dt_max` of every run's step.
     pub dt_s: f64,
+    /// Every run at `dt_s` (`[analysis] time_step = "fixed"`, and `simulate`); else the step
+    /// of a run at speed v is `dt_s / k` ([`crate::solver::time_step_for`]).
+    pub fixed_dt: bool,
+    /// Shortest irregularity wavelength, m (None: smooth rail); enters the time-step rule.
+    pub lambda_min_m: Option<f64>,
     /// First to last axle, m.
     pub axle_spread_m: f64,
+    /// Rigid track before the running beam on which the train starts, m
+    /// ([`crate::solver::IRREGULARITY_LEAD_IN_M`] for a coupled run over an irregularity, else
+    /// 0): every run of such a sweep is that much longer.
+    pub lead_in_m: f64,
     /// Vehicle units with histories (coaches, or axles of the sprung-mass model; 0 for moving
     /// forces).
     pub units: usize,
     /// Whether the model builds the coupled system (and its receptance table).
     pub coupled: bool,
-    /// Irregularity seeds per (track, speed).
+    /// Irregularity seeds per (track, speed); 0 for a smooth rail (one run).
     pub seeds: usize,
+    /// Bisection rounds that may add a speed per bridge (each runs every track and seed):
+    /// [`crate::assess::MAX_BISECTION_ROUNDS`] with refinement, else 0.
+    pub bisection_rounds: usize,
+    /// The solution check: up to [`SOLUTION_CHECK_CASES`] cases per bridge, each re-run for
+    /// every seed with dt/2 (the divisor 2k, on the assessed structure) and with h/2 (the
+    /// divisor k, on a structure of half the element length).
+    pub solution_check: bool,
+}
+
+/// Most cases the solution check re-runs per bridge: the governing case and the worst case
+/// at the proposed speed (`check_cases` in `src/assess.rs`).
+pub const SOLUTION_CHECK_CASES: usize = 2;
+
+/// The time-step divisor k of a run at `v` on `st` ([`crate::solver::time_step_for`]).
+fn divisor(s: &SweepSize, st: &StructureSize, v: f64) -> u32 {
+    if s.fixed_dt {
+        1
+    } else {
+        crate::solver::time_step_for(s.dt_s, st.f_cut_hz, v, s.lambda_min_m).1
+    }
+}
+
+/// The (speed, divisor) pairs whose runs bound every run on `st`: its listed speeds, and with
+/// bisection, for every divisor the rule gives between the lowest and highest speed, a speed
+/// at or below the lowest speed of that divisor (steps grow as the speed falls and as k
+/// rises, so a run at any probe speed in the range is no longer than the pair's).
+fn speed_cases(s: &SweepSize, st: &StructureSize) -> Vec<(f64, u32)> {
+    let mut cases: Vec<(f64, u32)> = st
+        .speeds_m_per_s
+        .iter()
+        .map(|&v| (v, divisor(s, st, v)))
+        .collect();
+    let lo = st
+        .speeds_m_per_s
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let hi = st.speeds_m_per_s.iter().copied().fold(0.0, f64::max);
+    if s.bisection_rounds > 0 && lo.is_finite() && hi > lo {
+        let (k_lo, k_hi) = (divisor(s, st, lo), divisor(s, st, hi));
+        for k in k_lo + 1..=k_hi {
+            // Bisection for the lowest speed of divisor k: `a` stays below it (k(a) < k).
+            let (mut a, mut b) = (lo, hi);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if divisor(s, st, m) >= k {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            cases.push((a, k));
+        }
+    }
+    cases
+}
+
+/// Steps of a run at `v` with divisor `k` on `st`.
+fn steps_of(s: &SweepSize, st: &StructureSize, v: f64, k: u32) -> usize {
+    crate::solver::run_steps(
+        (st.running_length_m + s.axle_spread_m + s.lead_in_m) / v,
+        st.f1_hz,
+        s.dt_s / f64::from(k),
+    )
+}
+
+/// Bytes of one run of `steps` steps: the midspan, vehicle and whole-deck histories and the
+/// metrics' working memory.
+fn run_bytes(s: &SweepSize, steps: usize, deck_nodes: usize) -> u64 {
+    (steps as u64 + 1)
+        .saturating_mul(8 * (3 + 6 * s.units as u64 + deck_nodes as u64) + METRICS_BYTES_PER_STEP)
+}
+
+/// Bytes a coupled system of a structure holds: its receptance table (32 B × running-beam
+/// nodes²) and ten `n × 8` bands.
+fn system_bytes(s: &SweepSize, running_nodes: usize, dofs: usize) -> u64 {
+    let nn = running_nodes as u64;
+    let table = if s.coupled { 32 * nn * nn } else { 0 };
+    table + 10 * 8 * 8 * dofs as u64
+}
+
+/// Bytes of the modal analysis of a deck of `n` DOFs.
+fn modal_bytes(n: usize) -> u64 {
+    let n = n as u64;
+    3 * 4 * 8 * n + 16 * n * n.min(crate::fe::eigen::MAX_KRYLOV as u64)
 }
 
 /// The resource estimate of a sweep over `structures` (see [`Estimate`] for the terms).
@@ -569,46 +851,93 @@ pub fn estimate(s: &SweepSize, structures: &[StructureSize], conc: Concurrency) 
         runs: 0,
         longest: (String::new(), String::new(), 0.0, 0),
         heaviest: (String::new(), String::new(), 0, 0),
+        total_dof_steps: 0.0,
         shared_bytes: 0,
         per_run_bytes: 0,
         modal_bytes: 0,
         concurrent: 1,
         peak_bytes: 0,
     };
+    let seeds = s.seeds.max(1);
     let mut largest_structure = 0u64;
+    // Per bridge: the solution check's extra systems, the largest over the bridge's tracks
+    // (its cases are on at most SOLUTION_CHECK_CASES of them).
+    let mut check_extra: Vec<(&str, u64, f64)> = Vec::new();
     for st in structures {
-        let nn = st.running_nodes as u64;
-        let table = if s.coupled { 32 * nn * nn } else { 0 };
-        let bands = 10 * 8 * 8 * st.dofs as u64;
+        let cases = speed_cases(s, st);
+        let mut ks: Vec<u32> = cases.iter().map(|c| c.1).collect();
+        ks.sort_unstable();
+        ks.dedup();
+        let systems = if s.coupled { ks.len().max(1) as u64 } else { 0 };
+        let one_system = system_bytes(s, st.running_nodes, st.dofs);
         let profiles = if s.seeds > 0 {
-            s.seeds as u64 * 40 * ((st.running_length_m + 2.0) / 0.05).ceil() as u64
+            let extent = st.running_length_m + s.lead_in_m + 2.0 * s.axle_spread_m + 4.0;
+            s.seeds as u64 * 40 * (extent / 0.05).ceil() as u64
         } else {
             0
         };
-        let held = table + bands + profiles;
+        let held = systems * one_system + 10 * 8 * 8 * st.dofs as u64 + profiles;
         e.shared_bytes = e.shared_bytes.saturating_add(held);
         largest_structure = largest_structure.max(held);
-        let n = st.deck_dofs as u64;
-        let modal = 3 * 4 * 8 * n + 16 * n * n.min(crate::fe::eigen::MAX_KRYLOV as u64);
-        e.modal_bytes = e.modal_bytes.max(modal);
-        for &v in &st.speeds_m_per_s {
-            e.runs += s.seeds.max(1);
-            let steps = crate::solver::run_steps(
-                (st.running_length_m + s.axle_spread_m) / v,
-                st.f1_hz,
-                s.dt_s,
-            );
+        e.modal_bytes = e.modal_bytes.max(modal_bytes(st.deck_dofs));
+        e.runs += (st.speeds_m_per_s.len() + s.bisection_rounds) * seeds;
+
+        // The listed speeds' runs, every seed.
+        let dofs = st.dofs as f64;
+        let listed = st.speeds_m_per_s.len();
+        let work: f64 = cases[..listed]
+            .iter()
+            .map(|&(v, k)| dofs * steps_of(s, st, v, k) as f64)
+            .sum();
+        // (structure DOFs, deck nodes, speed, steps) of every run kind.
+        let mut runs: Vec<(usize, usize, f64, usize)> = Vec::new();
+        let (mut probe, mut check) = (0.0f64, 0.0f64);
+        for &(v, k) in &cases {
+            let base = steps_of(s, st, v, k);
+            runs.push((st.dofs, st.deck_nodes, v, base));
+            probe = probe.max(dofs * base as f64);
+            if s.solution_check {
+                let half_dt = steps_of(s, st, v, 2 * k);
+                runs.push((st.dofs, st.deck_nodes, v, half_dt));
+                runs.push((2 * st.dofs, 2 * st.deck_nodes, v, base));
+                check = check.max(dofs * half_dt as f64 + 2.0 * dofs * base as f64);
+            }
+        }
+        e.total_dof_steps += seeds as f64 * (work + s.bisection_rounds as f64 * probe);
+        for (dofs, deck_nodes, v, steps) in runs {
             if steps > e.longest.3 {
                 e.longest = (st.bridge.clone(), st.track.clone(), v, steps);
             }
-            let work = steps as f64 * st.dofs as f64;
-            if work > e.heaviest.2 as f64 * e.heaviest.3 as f64 {
-                e.heaviest = (st.bridge.clone(), st.track.clone(), st.dofs, steps);
+            if steps as f64 * dofs as f64 > e.heaviest.2 as f64 * e.heaviest.3 as f64 {
+                e.heaviest = (st.bridge.clone(), st.track.clone(), dofs, steps);
             }
-            let per_run = (steps as u64 + 1)
-                .saturating_mul(8 * (3 + 6 * s.units as u64) + METRICS_BYTES_PER_STEP);
-            e.per_run_bytes = e.per_run_bytes.max(per_run);
+            e.per_run_bytes = e.per_run_bytes.max(run_bytes(s, steps, deck_nodes));
         }
+        if s.solution_check {
+            e.modal_bytes = e.modal_bytes.max(modal_bytes(2 * st.deck_dofs));
+            // dt/2 on this structure, and h/2: a structure of twice the DOFs with its system.
+            let extra = SOLUTION_CHECK_CASES as u64
+                * (one_system
+                    + system_bytes(s, st.fine_running_nodes, 2 * st.dofs)
+                    + 10 * 8 * 8 * 2 * st.dofs as u64);
+            match check_extra.iter_mut().find(|(b, _, _)| *b == st.bridge) {
+                Some((_, x, w)) => {
+                    *x = (*x).max(extra);
+                    *w = w.max(check);
+                }
+                None => check_extra.push((&st.bridge, extra, check)),
+            }
+        }
+    }
+    if s.solution_check {
+        e.runs += check_extra.len() * SOLUTION_CHECK_CASES * seeds * 2;
+        e.total_dof_steps += check_extra
+            .iter()
+            .map(|c| (SOLUTION_CHECK_CASES * seeds) as f64 * c.2)
+            .sum::<f64>();
+        let extra: u64 = check_extra.iter().map(|c| c.1).sum();
+        e.shared_bytes = e.shared_bytes.saturating_add(extra);
+        largest_structure += check_extra.iter().map(|c| c.1).max().unwrap_or(0);
     }
     e.concurrent = match conc {
         Concurrency::Sweep { threads } => threads.clamp(1, e.runs.max(1)),
@@ -640,6 +969,12 @@ impl Estimate {
                 "a run of {:.2e} DOF·steps exceeds the ceiling of {MAX_DOF_STEPS_PER_RUN:e} \
                  (coarser elements, a larger time step or a higher lowest speed)",
                 self.heaviest.2 as f64 * self.heaviest.3 as f64
+            ))
+        } else if self.total_dof_steps > MAX_DOF_STEPS_PER_SWEEP {
+            Some(format!(
+                "the sweep's {:.2e} DOF·steps exceed the ceiling of {MAX_DOF_STEPS_PER_SWEEP:e} \
+                 (fewer seeds, speeds or tracks, or fewer bridges per run with --shard)",
+                self.total_dof_steps
             ))
         } else if self.peak_bytes > MAX_MEMORY_BYTES {
             Some(format!(
@@ -681,47 +1016,98 @@ pub fn sweep_sizes(
         "sprung-mass" => outline.axles,
         _ => coaches,
     };
+    let coupled = sw.model != "moving-force";
+    let irregular = outline.lambda_min_m.is_some();
     let size = SweepSize {
         dt_s: outline.dt_s,
+        fixed_dt: outline.fixed_dt,
+        lambda_min_m: outline.lambda_min_m,
         axle_spread_m: outline.axle_spread_m,
+        lead_in_m: if irregular && coupled {
+            crate::solver::IRREGULARITY_LEAD_IN_M
+        } else {
+            0.0
+        },
         units,
-        coupled: sw.model != "moving-force",
-        seeds: outline.seeds,
+        coupled,
+        seeds: if irregular { outline.seeds } else { 0 },
+        bisection_rounds: if outline.refine {
+            crate::assess::MAX_BISECTION_ROUNDS
+        } else {
+            0
+        },
+        solution_check: outline.solution_check,
     };
     let mut structures = Vec::new();
     for bo in &outline.bridges {
         let Some(b) = inv.bridge(&bo.id) else {
             continue;
         };
-        let deck_dofs = 2 * crate::fe::running_nodes(b, false, 0.0) - 2;
+        let deck_nodes = crate::fe::running_nodes(b, false, 0.0);
+        let fine = crate::model::Bridge {
+            element_length_m: 0.5 * b.element_length_m,
+            ..b.clone()
+        };
         for (t, &(len, dofs)) in tracks.iter().zip(&bo.structures) {
             let with_track = inv.track(t).is_some();
+            let approach = inv.analysis.approach_length_m;
             structures.push(StructureSize {
                 bridge: b.id.clone(),
                 track: t.clone(),
                 span_m: b.span_m,
                 running_length_m: len,
-                running_nodes: crate::fe::running_nodes(
-                    b,
-                    with_track,
-                    inv.analysis.approach_length_m,
-                ),
+                running_nodes: crate::fe::running_nodes(b, with_track, approach),
                 dofs,
-                deck_dofs,
+                deck_dofs: 2 * deck_nodes - 2,
+                deck_nodes: deck_nodes - 2,
                 f1_hz: bo.f1_hz,
+                f_cut_hz: bo.f_cut_hz,
                 speeds_m_per_s: bo.speeds_m_per_s.clone(),
+                fine_running_nodes: crate::fe::running_nodes(&fine, with_track, approach),
             });
         }
     }
     (size, structures)
 }
 
-/// Every check of a sweep before its first run: the crossing rule at each bridge's highest
-/// speed (`grid_origin` names where the grid came from, e.g. `--speeds TO` or
+/// Where a speed of a bridge's sweep comes from, for a message: the proposed or current
+/// speed, either times `[assessment] speed_margin_factor`, or the grid.
+fn speed_origin(inv: &Inventory, b: &crate::model::Bridge, v: f64, grid_origin: &str) -> String {
+    let q = |x: f64| crate::compliance::quantise(x);
+    let margin = inv.assessment.speed_margin_factor;
+    let (proposed, pkey) = match b.proposed_speed_kmh {
+        Some(p) => (Some(p), "the bridge's proposed_speed_kmh"),
+        None => (inv.sweep.proposed_speed_kmh, "[sweep] proposed_speed_kmh"),
+    };
+    let mut named = Vec::new();
+    if let Some(p) = proposed {
+        named.push((p / 3.6, pkey.to_string()));
+        named.push((
+            p / 3.6 * margin,
+            format!("{pkey} × [assessment] speed_margin_factor = {margin}"),
+        ));
+    }
+    if let Some(c) = b.current_speed_kmh {
+        named.push((c / 3.6, "the bridge's current_speed_kmh".to_string()));
+        named.push((
+            c / 3.6 * margin,
+            format!("the bridge's current_speed_kmh × [assessment] speed_margin_factor = {margin}"),
+        ));
+    }
+    named
+        .into_iter()
+        .find(|(x, _)| q(*x) == v)
+        .map_or_else(|| grid_origin.to_string(), |(_, k)| k)
+}
+
+/// Every check of a sweep before its first run: every speed it assesses (the grid, the
+/// proposed and current speeds and their margin speeds) within [`SPEED_M_PER_S`], the
+/// crossing rule at each bridge's highest speed (at that speed's own time step;
+/// `grid_origin` names where the grid came from, e.g. `--speeds TO` or
 /// `[sweep] speed_max_m_per_s`), then the estimate against the ceilings.
 ///
 /// # Errors
-/// [`BoundsError::Crossing`] or [`BoundsError::Resources`].
+/// [`BoundsError::Option`], [`BoundsError::Crossing`] or [`BoundsError::Resources`].
 pub fn check_sweep(
     inv: &Inventory,
     outline: &SweepOutline,
@@ -729,27 +1115,33 @@ pub fn check_sweep(
     grid_origin: &str,
     conc: Concurrency,
 ) -> Result<Estimate, BoundsError> {
+    let (size, structures) = sweep_sizes(inv, outline, overrides);
     for bo in &outline.bridges {
         let Some(b) = inv.bridge(&bo.id) else {
             continue;
         };
+        for &v in &bo.speeds_m_per_s {
+            if let Err(problem) = SPEED_M_PER_S.check(v) {
+                return Err(BoundsError::Option {
+                    option: format!(
+                        "bridge {}: the speed from {}",
+                        quote(&b.id),
+                        speed_origin(inv, b, v, grid_origin)
+                    ),
+                    problem,
+                });
+            }
+        }
         let Some(&top) = bo.speeds_m_per_s.iter().max_by(|a, c| a.total_cmp(c)) else {
             continue;
         };
-        let proposed = b.proposed_speed_kmh.or(inv.sweep.proposed_speed_kmh);
-        let is_proposed = proposed.is_some_and(|p| ((p / 3.6) * 1000.0).round() / 1000.0 == top);
-        let origin = if is_proposed {
-            if b.proposed_speed_kmh.is_some() {
-                "the bridge's proposed_speed_kmh"
-            } else {
-                "[sweep] proposed_speed_kmh"
-            }
-        } else {
-            grid_origin
+        let dt = match structures.iter().find(|s| s.bridge == b.id) {
+            Some(st) => size.dt_s / f64::from(divisor(&size, st, top)),
+            None => size.dt_s,
         };
-        check_crossing(&b.id, b.span_m, top, outline.dt_s, origin)?;
+        let origin = speed_origin(inv, b, top, grid_origin);
+        check_crossing(&b.id, b.span_m, top, dt, &origin)?;
     }
-    let (size, structures) = sweep_sizes(inv, outline, overrides);
     estimate(&size, &structures, conc).check()
 }
 
@@ -767,7 +1159,7 @@ pub fn check_run(
             &structure.bridge,
             structure.span_m,
             v,
-            size.dt_s,
+            size.dt_s / f64::from(divisor(size, structure, v)),
             speed_origin,
         )?;
     }
@@ -790,10 +1182,10 @@ mod tests {
             e.to_string(),
             "--dt: expected a finite number in [1e-6, 0.05] s, got 0"
         );
-        let e = SEEDS.check_count(1000).unwrap_err();
+        let e = SEEDS.check_count(1001).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "expected a whole number in [1, 100], got 1000"
+            "expected a whole number in [1, 1000], got 1001"
         );
         for x in [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -0.0] {
             assert!(SPEED_M_PER_S.check(x).is_err(), "{x}");

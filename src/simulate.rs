@@ -20,7 +20,8 @@ pub struct Request<'a> {
     pub inventory: &'a Inventory,
     /// Bridge id.
     pub bridge_id: &'a str,
-    /// Train id; `None` takes the inventory's first train.
+    /// Train id (the inventory's or the train library's); `None` takes the inventory's first
+    /// own train.
     pub train_id: Option<&'a str>,
     /// Constant train speed, m/s.
     pub speed_m_per_s: f64,
@@ -85,40 +86,104 @@ pub struct Summary {
     pub irregularity_seed: Option<u64>,
     /// RMS of the generated profile over the run, m.
     pub irregularity_rms_m: Option<f64>,
-    /// Sperling Wz of the worst coach.
+    /// Sperling Wz of the worst coach over its comfort window.
     pub sperling_wz: Option<f64>,
-    /// ISO 2631-1 Wk level of the deck midspan acceleration, dB re 1e-6 m/s².
-    pub iso2631_wk_level_db: f64,
-    /// ISO 2631-1 Wk-weighted RMS deck acceleration, m/s².
-    pub iso2631_aw_m_per_s2: f64,
-    /// GB 10070 VLz of the deck, dB re 1e-6 m/s².
+    /// ISO 2631-1 Wk level of the worst coach's carbody acceleration over its window, dB re
+    /// 1e-6 m/s².
+    pub iso2631_wk_level_db: Option<f64>,
+    /// ISO 2631-1 Wk-weighted RMS carbody acceleration of the worst coach over its window,
+    /// m/s².
+    pub iso2631_aw_m_per_s2: Option<f64>,
+    /// ISO 2631-1 MTVV of the worst coach over its window, m/s².
+    pub iso2631_mtvv_m_per_s2: Option<f64>,
+    /// ISO 2631-1 VDV of the worst coach over its window, m/s^1.75.
+    pub iso2631_vdv_m_per_s1_75: Option<f64>,
+    /// The comfort window of the coach that sets Wz, s (`docs/model.md` §10).
+    pub comfort_window_s: Option<(f64, f64)>,
+    /// Length either side of the bridge included in the comfort windows, m.
+    pub comfort_window_extension_m: f64,
+    /// GB 10070 VLz of the deck midspan, largest 1-s running level, dB re 1e-6 m/s².
     pub gb10070_vlz_db: f64,
     /// FTA maximum 1-s velocity level of the deck, VdB re 1 µin/s.
     pub fta_max_vdb: f64,
-    /// EN 1990 A2 filtered peak deck acceleration, m/s².
+    /// EN 1990 A2 deck acceleration: the largest filtered peak over every deck node, m/s².
     pub deck_acceleration_filtered_m_per_s2: f64,
+    /// Where on the deck, m from the entry bearing.
+    pub deck_acceleration_filtered_x_m: f64,
+    /// The filtered peak at midspan, m/s².
+    pub deck_acceleration_filtered_midspan_m_per_s2: f64,
+    /// Largest downward displacement over every deck node and the run, m.
+    pub max_deck_displacement_m: f64,
+    /// Where, m from the entry bearing.
+    pub max_deck_displacement_x_m: f64,
+    /// Wheel-unloading ratio ΔQ/Q₀ of the worst wheelset on the bridge and its transitions.
+    pub wheel_unloading_ratio: f64,
+    /// The same on the plain track (a track finding).
+    pub track_wheel_unloading_ratio: Option<f64>,
+    /// Whether a wheel lost contact on the bridge or its transitions.
+    pub contact_lost_on_bridge: bool,
 }
 
-/// Resolves the train of a request.
+/// Resolves the train of a request: the inventory's or the train library's train `id`, or
+/// the inventory's first own train.
 ///
 /// # Errors
-/// [`Error::Usage`] if the id is unknown or the inventory has no train.
+/// [`Error::Usage`] if the id is unknown or the inventory defines no train of its own (a
+/// library train must then be named).
 pub fn pick_train<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<&'a Train> {
+    let library = match &inv.library {
+        Some(l) => format!(" or the train library {}", l.dir.display()),
+        None => " (no train library loaded: --trains DIR)".to_string(),
+    };
     match id {
         Some(id) => inv.train(id).ok_or_else(|| {
             Error::Usage(format!(
-                "{}: no [[train]] with id {} (known: {})",
+                "{}: no [[train]] with id {} in the inventory{library} (known: {})",
                 inv.path.display(),
                 quote(id),
                 quote_list(inv.trains.iter().map(|t| t.id.as_str()))
             ))
         }),
-        None => inv.trains.first().ok_or_else(|| {
+        None => inv.own_trains().first().ok_or_else(|| {
             Error::Usage(format!(
-                "{}: the inventory holds no [[train]]",
-                inv.path.display()
+                "{}: the inventory holds no [[train]] of its own: name one (--train ID){}",
+                inv.path.display(),
+                if inv.library.is_some() {
+                    " from the inventory or the train library"
+                } else {
+                    ""
+                }
             ))
         }),
+    }
+}
+
+/// Checks that `model` can run `train`: a train given as axle loads has no vehicle bodies and
+/// runs only with the moving-force model.
+///
+/// # Errors
+/// [`Error::Usage`] naming the train, its file and key, and the model.
+pub fn check_model(inv: &Inventory, train: &Train, model: VehicleModel) -> Result<()> {
+    match &train.axle_loads {
+        Some(a) if model != VehicleModel::MovingForce => {
+            let file = inv.train_file(&train.id).map_or_else(
+                || inv.path.display().to_string(),
+                |p| p.display().to_string(),
+            );
+            let key = if a.source == "axles" {
+                "axles"
+            } else {
+                "hslm_a"
+            };
+            Err(Error::Usage(format!(
+                "{file}: train {:?} is given as axle loads only ({key} = …, {}) and runs only \
+                 with the moving-force model, not {:?}: use --model moving-force",
+                train.id,
+                a.source,
+                model.name()
+            )))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -156,16 +221,19 @@ pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a
     }
 }
 
-/// The irregularity as applied: on the running beam only, faded in and out over
-/// [`crate::fe::TRANSITION_LENGTH_M`] at each end (a quarter of its length if shorter).
+/// The irregularity as applied: zero up to the lead-in before the running beam, faded in
+/// over the whole lead [`crate::solver::IRREGULARITY_LEAD_IN_M`] with a raised cosine, then
+/// unchanged to the end of the run (no fade-out). The run must start its train at the lead
+/// ([`CoupledSystem::with_lead_in`]).
 #[must_use]
 pub fn windowed<'p>(structure: &Structure, profile: &'p dyn RailProfile) -> Windowed<'p> {
-    let (x0, x1) = structure.running_beam().extent();
+    let (x0, _) = structure.running_beam().extent();
+    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
     Windowed {
         inner: profile,
-        start_m: x0,
-        end_m: x1,
-        taper_m: crate::fe::TRANSITION_LENGTH_M.min(0.25 * (x1 - x0)),
+        start_m: x0 - lead,
+        end_m: f64::INFINITY,
+        taper_m: lead,
     }
 }
 
@@ -184,16 +252,27 @@ fn check_bounds(
     let offsets = layout.axles.iter().map(|a| a.offset_m);
     let spread = offsets.clone().fold(0.0, f64::max) - offsets.fold(f64::INFINITY, f64::min);
     let (x0, x1) = structure.running_beam().extent();
+    let coupled = req.model != VehicleModel::MovingForce;
     let size = bounds::SweepSize {
         dt_s: dt,
+        // `simulate` runs at the inventory's or the given step, without the divisor.
+        fixed_dt: true,
+        lambda_min_m: None,
         axle_spread_m: if spread.is_finite() { spread } else { 0.0 },
+        lead_in_m: if coupled && req.irregularity.is_some() {
+            crate::solver::IRREGULARITY_LEAD_IN_M
+        } else {
+            0.0
+        },
         units: match req.model {
             VehicleModel::Coach => layout.coaches.len(),
             VehicleModel::SprungMass => layout.axles.len(),
             VehicleModel::MovingForce => 0,
         },
-        coupled: req.model != VehicleModel::MovingForce,
+        coupled,
         seeds: usize::from(req.irregularity.is_some()),
+        bisection_rounds: 0,
+        solution_check: false,
     };
     let st = bounds::StructureSize {
         bridge: bridge.id.clone(),
@@ -203,11 +282,31 @@ fn check_bounds(
         running_nodes: structure.running_beam().x_m.len(),
         dofs: structure.n_dof,
         deck_dofs: structure.deck.dofs.iter().flatten().flatten().count(),
+        deck_nodes: structure
+            .deck
+            .dofs
+            .iter()
+            .filter(|d| d[0].is_some())
+            .count(),
         f1_hz: structure.f1_hz,
+        f_cut_hz: structure.f1_hz,
         speeds_m_per_s: vec![req.speed_m_per_s],
+        fine_running_nodes: structure.running_beam().x_m.len(),
     };
     bounds::check_run(&size, &st, "the requested speed")?;
     Ok(())
+}
+
+/// The extent over which an irregularity profile is generated for a train whose axles spread
+/// over `spread_m` on `structure`: from where the last axle starts (before the lead-in) to
+/// where the first is when the last leaves the running beam, with 2 m either side. Beyond it
+/// [`crate::signal::profile::Profile`] clamps (constant elevation), which only the free
+/// vibration tail meets, after every wheel has left the bridge.
+#[must_use]
+pub fn profile_extent(structure: &Structure, spread_m: f64) -> (f64, f64) {
+    let (x0, x1) = structure.running_beam().extent();
+    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
+    (x0 - lead - spread_m - 2.0, x1 + spread_m + 2.0)
 }
 
 /// Runs the request.
@@ -218,6 +317,7 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
     let inv = req.inventory;
     let bridge = pick_bridge(inv, req.bridge_id)?;
     let train = pick_train(inv, req.train_id)?;
+    check_model(inv, train, req.model)?;
     let track = pick_track(inv, req.track)?;
     let mut newmark = Newmark::from_analysis(&inv.analysis);
     if let Some(dt) = req.dt_s {
@@ -229,13 +329,11 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         None => Structure::bridge_only(bridge)?,
     };
     check_bounds(req, bridge, &structure, &layout, track)?;
-    let beam = structure.running_beam().extent();
     let profile = match &req.irregularity {
-        Some(cfg) => Some(generate_profile(
-            cfg,
-            beam.0 - layout.length_m - 5.0,
-            beam.1 + 5.0,
-        )?),
+        Some(cfg) => {
+            let (a, b) = profile_extent(&structure, layout.length_m);
+            Some(generate_profile(cfg, a, b)?)
+        }
         None => None,
     };
     let consist = match req.model {
@@ -259,7 +357,9 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
                 .expect("bodies exist for coach and sprung-mass models");
             let sys = CoupledSystem::new(&structure, consist, newmark)?;
             match &profile {
-                Some(p) => sys.run(req.speed_m_per_s, &windowed(&structure, p))?,
+                Some(p) => sys
+                    .with_lead_in(crate::solver::IRREGULARITY_LEAD_IN_M)?
+                    .run(req.speed_m_per_s, &windowed(&structure, p))?,
                 None => sys.run(req.speed_m_per_s, &Smooth)?,
             }
         }
@@ -296,9 +396,20 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
         sperling_wz: m.sperling_wz,
         iso2631_wk_level_db: m.iso2631_wk_level_db,
         iso2631_aw_m_per_s2: m.iso2631_aw_m_per_s2,
+        iso2631_mtvv_m_per_s2: m.iso2631_mtvv_m_per_s2,
+        iso2631_vdv_m_per_s1_75: m.iso2631_vdv_m_per_s1_75,
+        comfort_window_s: m.comfort_window_s,
+        comfort_window_extension_m: metrics::COMFORT_WINDOW_EXTENSION_M,
         gb10070_vlz_db: m.gb10070_vlz_db,
         fta_max_vdb: m.fta_max_vdb,
         deck_acceleration_filtered_m_per_s2: m.deck_acceleration_filtered_m_per_s2,
+        deck_acceleration_filtered_x_m: m.deck_acceleration_filtered_x_m,
+        deck_acceleration_filtered_midspan_m_per_s2: m.deck_acceleration_filtered_midspan_m_per_s2,
+        max_deck_displacement_m: m.max_deck_displacement_m,
+        max_deck_displacement_x_m: m.max_deck_displacement_x_m,
+        wheel_unloading_ratio: m.wheel_unloading_ratio,
+        track_wheel_unloading_ratio: m.track_wheel_unloading_ratio,
+        contact_lost_on_bridge: resp.contact_loss_on_bridge.is_some(),
     };
     Ok((summary, resp))
 }

@@ -95,6 +95,10 @@ struct AssessArgs {
     /// Directory of rule tables.
     #[arg(long, default_value = "codes")]
     codes: PathBuf,
+    /// Directory of the train library (vehicles and trains referenced by id; default: trains/
+    /// where it exists).
+    #[arg(long, value_name = "DIR")]
+    trains: Option<PathBuf>,
     /// Output formats (comma-separated): json, html, pdf. `results.json` and the per-bridge
     /// CSVs are always written (verify and merge read them); html adds `report.html`, pdf adds
     /// `report.pdf` (needs the `typst` CLI).
@@ -106,9 +110,13 @@ struct AssessArgs {
     /// Track classes (comma-separated ids, or none).
     #[arg(long, value_delimiter = ',')]
     tracks: Option<Vec<String>>,
-    /// Rule sets to apply (code ids or table file stems; default: the inventory's, else all).
+    /// Rule sets that govern every bridge (code ids or table file stems; default: the
+    /// inventory's `[assessment] governing_rule_sets`, or a bridge's own).
     #[arg(long, value_delimiter = ',')]
-    rule_sets: Option<Vec<String>>,
+    governing_rule_sets: Option<Vec<String>>,
+    /// Rule sets shown for comparison on every bridge (default: the inventory's).
+    #[arg(long, value_delimiter = ',')]
+    informative_rule_sets: Option<Vec<String>>,
     /// Grid speeds only: no added speeds around the predicted resonances (overrides the
     /// inventory's `[sweep] resonance_refinement`). Peaks between grid points can be missed.
     #[arg(long)]
@@ -166,6 +174,10 @@ struct ModesArgs {
     /// Include mode shapes (node x in m, normalised w) in the JSON.
     #[arg(long, requires = "json")]
     shapes: bool,
+    /// Directory of the train library (vehicles and trains referenced by id; default: trains/
+    /// where it exists).
+    #[arg(long, value_name = "DIR")]
+    trains: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -174,7 +186,8 @@ enum ModelArg {
     MovingForce,
     /// One sprung mass per axle on the primary suspension.
     SprungMass,
-    /// The 10-DOF four-axle coach (seed Fig. 1).
+    /// Vehicles with their bodies: the 10-DOF four-axle coach (seed Fig. 1), 12 DOFs with
+    /// three-axle bogies.
     Coach,
 }
 
@@ -195,9 +208,14 @@ struct SimulateArgs {
     /// Bridge id.
     #[arg(long)]
     bridge: String,
-    /// Train id (default: the inventory's first train).
+    /// Train id, of the inventory or the train library (default: the inventory's first train).
     #[arg(long)]
     train: Option<String>,
+    /// Directory of the train library (vehicles and trains referenced by id; default: trains/
+    /// where it exists).
+    #[arg(long, value_name = "DIR")]
+    trains: Option<PathBuf>,
+
     /// Speed in m/s.
     #[arg(
         long,
@@ -312,7 +330,7 @@ fn cmd_modes(a: &ModesArgs) -> anyhow::Result<u8> {
     bounds::MODES
         .option_count("--count", a.count)
         .map_err(Error::from)?;
-    let inv = inventory::load(&a.inventory)?;
+    let inv = load_with_trains(&a.inventory, a.trains.as_deref())?;
     let bridges: Vec<_> = match &a.bridge {
         Some(id) => vec![simulate::pick_bridge(&inv, id)?],
         None => inv.bridges.iter().collect(),
@@ -378,7 +396,7 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
             .into());
         }
     }
-    let inv = inventory::load(&a.inventory)?;
+    let inv = load_with_trains(&a.inventory, a.trains.as_deref())?;
     let req = simulate::Request {
         inventory: &inv,
         bridge_id: &a.bridge,
@@ -408,10 +426,12 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
              max midspan acceleration   {:>10.4} m/s²\n\
              max carbody acceleration   {:>10} m/s²\n\
              min contact force          {:>10.1} kN{}\n\
-             Sperling Wz (worst coach)  {:>10}\n\
-             deck acceleration EN 1990  {:>10.4} m/s² (filtered)\n\
-             ISO 2631 Wk level (deck)   {:>10.1} dB re 1e-6 m/s²\n\
-             GB 10070 VLz (deck)        {:>10.1} dB\n\
+             wheel unloading ΔQ/Q0      {:>10.3} (bridge and transitions)\n\
+             Sperling Wz (worst coach)  {:>10} (over its window on the bridge ± {} m)\n\
+             ISO 2631 a_w (worst coach) {:>10} m/s²\n\
+             deck acceleration EN 1990  {:>10.4} m/s² (filtered, largest over the deck at x = {:.2} m; midspan {:.4})\n\
+             max deck displacement      {:>10.4} mm at x = {:.2} m\n\
+             GB 10070 VLz (deck)        {:>10.1} dB (largest 1-s level)\n\
              FTA max level (deck)       {:>10.1} VdB re 1 µin/s\n",
             summary.bridge_id,
             summary.model,
@@ -433,9 +453,15 @@ fn cmd_simulate(a: &SimulateArgs) -> anyhow::Result<u8> {
                 Some(l) => format!(" (contact LOST: axle {} at t = {:.3} s)", l.axle + 1, l.time_s),
                 None => String::new(),
             },
+            summary.wheel_unloading_ratio,
             summary.sperling_wz.map_or_else(|| "-".to_string(), |w| format!("{w:.3}")),
+            summary.comfort_window_extension_m,
+            summary.iso2631_aw_m_per_s2.map_or_else(|| "-".to_string(), |a| format!("{a:.4}")),
             summary.deck_acceleration_filtered_m_per_s2,
-            summary.iso2631_wk_level_db,
+            summary.deck_acceleration_filtered_x_m,
+            summary.deck_acceleration_filtered_midspan_m_per_s2,
+            summary.max_deck_displacement_m * 1e3,
+            summary.max_deck_displacement_x_m,
             summary.gb10070_vlz_db,
             summary.fta_max_vdb,
         ))?;
@@ -484,10 +510,22 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     output::check_formats(&formats)?;
     let threads = threads(a.jobs)?;
     let speeds = a.speeds.as_deref().map(parse_speeds).transpose()?;
+    for (option, list) in [
+        ("--governing-rule-sets", &a.governing_rule_sets),
+        ("--informative-rule-sets", &a.informative_rule_sets),
+    ] {
+        if let Some(l) = list {
+            bounds::rule_set_option(option, l).map_err(Error::from)?;
+        }
+    }
+    let library = spancheck::model::library::load_for_command(a.trains.as_deref())?;
     let (mut inv, invalid) = if a.keep_going {
-        inventory::load_keep_going(&a.inventory)?
+        inventory::load_keep_going_with_library(&a.inventory, library.as_ref())?
     } else {
-        (inventory::load(&a.inventory)?, Vec::new())
+        (
+            inventory::load_with_library(&a.inventory, library.as_ref())?,
+            Vec::new(),
+        )
     };
     for e in &invalid {
         eprintln!("skipped invalid bridge: {e}");
@@ -498,7 +536,8 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     let overrides = spancheck::assess::Overrides {
         speeds_m_per_s: speeds,
         tracks: a.tracks.clone(),
-        rule_sets: a.rule_sets.clone(),
+        governing_rule_sets: a.governing_rule_sets.clone(),
+        informative_rule_sets: a.informative_rule_sets.clone(),
         no_refinement: a.no_refinement,
     };
     let sharded = a
@@ -542,7 +581,6 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
         &a.inventory,
         &a.codes,
         &codes,
-        &results.settings.rule_sets,
         &overrides,
     )?);
     match &sharded {
@@ -667,8 +705,9 @@ fn cmd_verify(a: &VerifyArgs) -> anyhow::Result<u8> {
 }
 
 fn summary_table(r: &spancheck::assess::AssessResults) -> String {
+    use spancheck::compliance::{LimitedBy, Verdict};
     let mut s = format!(
-        "{:<14} {:>7} {:>8} {:<22} {:>8} {:>10} {:>8} {:>9} {:>9} {:<26} {}\n",
+        "{:<14} {:>7} {:>8} {:<22} {:>8} {:>10} {:>8} {:>9} {:>10} {:>9} {:<12} {}\n",
         "bridge",
         "span m",
         "f1 Hz",
@@ -677,8 +716,9 @@ fn summary_table(r: &spancheck::assess::AssessResults) -> String {
         "deck m/s²",
         "max Wz",
         "prop km/h",
+        "check km/h",
         "perm km/h",
-        "governing rule",
+        "limited by",
         "verdict"
     );
     for b in &r.bridges {
@@ -694,7 +734,7 @@ fn summary_table(r: &spancheck::assess::AssessResults) -> String {
                 .map_or_else(|| "-".to_string(), |x| format!("{:.3}", x.value))
         };
         s += &format!(
-            "{:<14} {:>7.2} {:>8.3} {:<22} {:>8} {:>10} {:>8} {:>9.1} {:>9} {:<26} {}\n",
+            "{:<14} {:>7.2} {:>8.3} {:<22} {:>8} {:>10} {:>8} {:>9.1} {:>10.1} {:>9} {:<12} {}\n",
             b.id,
             b.span_m,
             b.frequencies_hz[0],
@@ -703,17 +743,49 @@ fn summary_table(r: &spancheck::assess::AssessResults) -> String {
             m("deck_acceleration_filtered_m_per_s2"),
             m("sperling_wz"),
             b.proposed_speed_kmh,
+            b.at_proposed_speed.checked_up_to_m_per_s * 3.6,
             b.permissible_speed_kmh
                 .map_or_else(|| "none".to_string(), |v| format!("{v:.1}")),
-            b.governing_rule.as_deref().unwrap_or("-"),
-            b.verdict.to_uppercase(),
+            match b.permissible_speed_limited_by {
+                LimitedBy::Failure => "failure",
+                LimitedBy::Validity => "validity",
+                LimitedBy::EndOfSweep => "sweep end",
+            },
+            match b.verdict {
+                Verdict::Pass => "PASS",
+                Verdict::Fail => "FAIL",
+                Verdict::OutOfScope => "OUT OF SCOPE",
+            },
+        );
+    }
+    s += "governing cases:\n";
+    for b in &r.bridges {
+        s += &format!(
+            "  {}: {}\n",
+            b.id,
+            b.governing
+                .as_ref()
+                .map_or_else(|| "-".to_string(), spancheck::report::governing_text)
         );
     }
     s += &format!(
-        "{} bridges: {} pass, {} fail at the proposed speed\n",
+        "{} bridges: {} pass, {} fail, {} out of scope at the proposed speed (speed margin {} \
+         applied)\n",
         r.bridges.len(),
         r.bridges_passed,
-        r.bridges_failed
+        r.bridges_failed,
+        r.bridges_out_of_scope,
+        r.settings.speed_margin_factor
     );
     s
+}
+
+/// Loads an inventory with the train library of `--trains DIR` (default: `trains/` where it
+/// exists) merged in.
+fn load_with_trains(
+    path: &std::path::Path,
+    trains: Option<&std::path::Path>,
+) -> anyhow::Result<spancheck::model::Inventory> {
+    let library = spancheck::model::library::load_for_command(trains)?;
+    Ok(inventory::load_with_library(path, library.as_ref())?)
 }

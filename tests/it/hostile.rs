@@ -137,6 +137,12 @@ impl Sandbox {
     }
 }
 
+/// A run that assessed: exit 0 or 1, whichever the verdict (these tests are about the file
+/// system; the verdicts are `tests/it/assess.rs`'s business).
+fn assert_verdict(r: &Run) {
+    assert!(r.code == 0 || r.code == 1, "exit {}: {}", r.code, r.stderr);
+}
+
 /// The shared small inventory (2 bridges, tracks none and R2, a 2-coach train).
 fn small() -> String {
     std::fs::read_to_string(repo("tests/fixtures/inventories/small.toml")).unwrap()
@@ -154,6 +160,7 @@ struct Fixture {
     exit: i32,
     expect: Vec<String>,
     memory_kib: u64,
+    env: Vec<(String, String)>,
 }
 
 fn read_fixture(path: &Path) -> Fixture {
@@ -166,6 +173,7 @@ fn read_fixture(path: &Path) -> Fixture {
         exit: -1,
         expect: Vec::new(),
         memory_kib: MEMORY_KIB,
+        env: Vec::new(),
     };
     for line in text.lines().take_while(|l| l.starts_with('#')) {
         let Some((key, value)) = line.trim_start_matches("# ").split_once(": ") else {
@@ -177,6 +185,10 @@ fn read_fixture(path: &Path) -> Fixture {
             "exit" => f.exit = value.parse().unwrap(),
             "expect" => f.expect.push(value.to_string()),
             "memory-kib" => f.memory_kib = value.parse().unwrap(),
+            "env" => {
+                let (k, v) = value.split_once('=').unwrap();
+                f.env.push((k.to_string(), v.to_string()));
+            }
             _ => {}
         }
     }
@@ -204,7 +216,12 @@ fn every_hostile_fixture_is_refused_before_any_work() {
         let f = read_fixture(path);
         let sb = Sandbox::new(&f.inventory);
         let before = sb.snapshot();
-        let r = run_in(sb.path(), &sb.args(&f.run), f.memory_kib, &[]);
+        let envs: Vec<(&str, &str)> = f
+            .env
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
+        let r = run_in(sb.path(), &sb.args(&f.run), f.memory_kib, &envs);
         let mut problems = Vec::new();
         if r.code != f.exit {
             problems.push(format!("exit {} (expected {})", r.code, f.exit));
@@ -278,7 +295,7 @@ fn rc06_a_planted_symlink_is_never_followed() {
     }
     let before = sb.snapshot();
     let r = sb.run(QUICK);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_verdict(&r);
     sb.assert_untouched(&before, "planted temporary names");
     assert!(std::fs::symlink_metadata(sb.out().join("results.json"))
         .unwrap()
@@ -315,7 +332,7 @@ fn rc07_the_output_set_is_replaced_as_a_unit() {
     std::fs::set_permissions(&typst, perms).unwrap();
     let first = QUICK.replace("--format json", "--format json,html");
     let r = sb.run(&first);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_verdict(&r);
     assert_eq!(
         sb.out_entries(),
         ["S-19.4.csv", "S-31.9.csv", "report.html", "results.json"]
@@ -360,7 +377,7 @@ type Edit = dyn Fn(&mut serde_json::Value);
 fn rc09_verify_and_merge_check_the_schema_and_the_numbers() {
     let sb = Sandbox::new(&small());
     let r = sb.run(QUICK);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_verdict(&r);
     let text = std::fs::read_to_string(sb.out().join("results.json")).unwrap();
     let original: serde_json::Value = serde_json::from_str(&text).unwrap();
     let schema = spancheck::assess::SCHEMA_VERSION;
@@ -414,7 +431,7 @@ fn rc09_verify_and_merge_check_the_schema_and_the_numbers() {
         "{} --shard 1/1",
         QUICK.replace("--out {out}", &format!("--out {}", parts.display()))
     ));
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_verdict(&r);
     let partial = parts.join("results.shard-1-of-1.json");
     let original: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&partial).unwrap()).unwrap();
@@ -576,4 +593,139 @@ fn docs_state_every_bound() {
             "docs/limits.md lacks {what} = {value}"
         );
     }
+}
+
+/// The train library directory (`--trains DIR`) is bounded like an inventory: a type error in
+/// one of its files names the file and the key path; more than `bounds::LIBRARY_FILES`
+/// files, a file above `bounds::INPUT_FILE_BYTES` (a sparse file: no disk used) and an
+/// inventory above it are refused with exit 2 naming the file or directory and the bound.
+#[test]
+fn the_train_library_and_the_input_files_are_bounded() {
+    let sb = Sandbox::new(&small());
+    let lib = sb.path().join("lib");
+    std::fs::create_dir(&lib).unwrap();
+    let before = sb.snapshot();
+    let simulate = |trains: &Path| {
+        let mut a = sb.args("simulate {inventory} --bridge S-19.4 --speed 60 --model moving-force");
+        a.push("--trains".into());
+        a.push(trains.to_str().unwrap().into());
+        run_in(sb.path(), &a, MEMORY_KIB, &[])
+    };
+
+    std::fs::write(
+        lib.join("bad.toml"),
+        "[[vehicle]]\nid = \"V\"\nlength_m = \"long\"\n",
+    )
+    .unwrap();
+    let r = simulate(&lib);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("bad.toml:3:") && r.stderr.contains("vehicle[0].length_m"),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_file(lib.join("bad.toml")).unwrap();
+
+    let big = lib.join("big.toml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(spancheck::bounds::INPUT_FILE_BYTES.hi as u64 + 1)
+        .unwrap();
+    let r = simulate(&lib);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("big.toml") && r.stderr.contains("input file size"),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_file(&big).unwrap();
+
+    let many = sb.path().join("many");
+    std::fs::create_dir(&many).unwrap();
+    for i in 0..=spancheck::bounds::LIBRARY_FILES.hi as usize {
+        std::fs::write(many.join(format!("t{i:04}.toml")), "").unwrap();
+    }
+    let r = simulate(&many);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("train library files") && r.stderr.contains("[0, 1000]"),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_dir_all(&many).unwrap();
+
+    let inv = sb.path().join("huge.toml");
+    std::fs::File::create(&inv)
+        .unwrap()
+        .set_len(spancheck::bounds::INPUT_FILE_BYTES.hi as u64 + 1)
+        .unwrap();
+    let r = run_in(
+        sb.path(),
+        &["modes".to_string(), inv.to_str().unwrap().to_string()],
+        MEMORY_KIB,
+        &[],
+    );
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("huge.toml") && r.stderr.contains("input file size"),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_file(&inv).unwrap();
+    sb.assert_untouched(&before, "library bounds");
+}
+
+/// The estimate counts what `assess` does (`docs/limits.md`, "What the estimate counts"), on
+/// the shipped seed study: the run count by hand — 3 bridges × 6 tracks × (its speeds + 12
+/// bisection probes) × 10 seeds, plus 2 solution-check cases × 2 re-runs × 10 seeds per
+/// bridge —, the 60 m lead-in and the divisor k in the longest run's steps (by hand from
+/// `solver::run_steps`), and the terms that scale: halving dt_max at the same divisor rule
+/// cannot shorten the longest run, and turning the solution check off removes its runs.
+#[test]
+fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
+    use spancheck::bounds::{self, Concurrency};
+    let inv = crate::common::seed_inventory();
+    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
+    let o = spancheck::assess::Overrides::default();
+    let outline = spancheck::assess::outline(&inv, &codes, &o).unwrap();
+    let (size, structures) = bounds::sweep_sizes(&inv, &outline, &o);
+    assert!(size.seeds >= 1 && size.solution_check && size.bisection_rounds == 12);
+    assert_eq!(size.lead_in_m, spancheck::solver::IRREGULARITY_LEAD_IN_M);
+    let e = bounds::estimate(&size, &structures, Concurrency::Sweep { threads: 2 });
+    let speeds: usize = structures.iter().map(|s| s.speeds_m_per_s.len()).sum();
+    let bridges = outline.bridges.len();
+    let runs = (speeds + structures.len() * 12) * size.seeds + bridges * 2 * 2 * size.seeds;
+    assert_eq!(e.runs, runs);
+    // The longest run: the lowest speed of its structure, at the divisor of the highest
+    // speed of the range (a probe may have it), twice that for a dt/2 re-run.
+    let st = structures
+        .iter()
+        .find(|s| s.bridge == e.longest.0 && s.track == e.longest.1)
+        .unwrap();
+    let lo = st
+        .speeds_m_per_s
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let hi = st.speeds_m_per_s.iter().copied().fold(0.0, f64::max);
+    let k = spancheck::solver::time_step_for(size.dt_s, st.f_cut_hz, hi, size.lambda_min_m).1;
+    let length = st.running_length_m + size.axle_spread_m + 60.0;
+    let by_hand = spancheck::solver::run_steps(length / lo, st.f1_hz, size.dt_s / f64::from(2 * k));
+    assert_eq!(e.longest.3, by_hand, "{e}");
+    assert!(e.total_dof_steps > 1e10 && e.total_dof_steps < bounds::MAX_DOF_STEPS_PER_SWEEP);
+    assert!(e.clone().check().is_ok(), "{e}");
+    let unchecked = bounds::SweepSize {
+        solution_check: false,
+        ..size
+    };
+    let u = bounds::estimate(&unchecked, &structures, Concurrency::Sweep { threads: 2 });
+    assert_eq!(u.runs, runs - bridges * 2 * 2 * size.seeds);
+    assert!(u.longest.3 < e.longest.3 && u.shared_bytes < e.shared_bytes);
+    let smooth = bounds::SweepSize {
+        lead_in_m: 0.0,
+        ..unchecked
+    };
+    let s = bounds::estimate(&smooth, &structures, Concurrency::Sweep { threads: 2 });
+    assert!(s.longest.3 < u.longest.3, "{s} / {u}");
+    println!("seed study: {e}");
 }

@@ -5,9 +5,9 @@ use std::path::Path;
 use spancheck::codes::{check_dir, load_dir, run_check, run_list, Context, Metrics, Quantity};
 
 /// Counts of the shipped tables; update when rules or examples are added.
-const FILES: usize = 10;
-const RULES: usize = 46;
-const EXAMPLES: usize = 87;
+const FILES: usize = 13;
+const RULES: usize = 50;
+const EXAMPLES: usize = 91;
 
 #[test]
 fn shipped_tables_check_clean() {
@@ -38,7 +38,7 @@ fn edited_limit_fails_its_golden_examples() {
     assert!((first.difference - 1.0 / 25.4).abs() < 1e-3, "{first:?}");
     let text = report.to_string();
     assert!(
-        text.contains("rdso-bridge-rules-2008.toml:42: rule RDSO-CDA: example at L_m = 19.4 expected 0.465, got"),
+        text.contains("rdso-bridge-rules-2008.toml:43: rule RDSO-CDA: example at L_m = 19.4 expected 0.465, got"),
         "{text}"
     );
 
