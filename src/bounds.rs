@@ -16,8 +16,14 @@
 //! ## Derived checks ([`check_sweep`], [`check_run`])
 //! * **Crossing rule**: a speed at which an axle crosses the span in fewer than
 //!   [`MIN_CROSSING_STEPS`] time steps is refused (see there for why 50).
-//! * **Steps per run** ≤ [`MAX_STEPS_PER_RUN`] and **work per run** (steps × structural DOFs)
-//!   ≤ [`MAX_DOF_STEPS_PER_RUN`].
+//! * **Assessed speeds**: every speed a bridge's sweep runs (grid, proposed and current speeds
+//!   and their margin speeds) within [`SPEED_M_PER_S`].
+//! * **Steps per run** ≤ [`MAX_STEPS_PER_RUN`], **work per run** (steps × structural DOFs)
+//!   ≤ [`MAX_DOF_STEPS_PER_RUN`] and **work per sweep** ≤ [`MAX_DOF_STEPS_PER_SWEEP`]. The
+//!   estimate follows `assess` as it runs: every seed, track and speed, the bisection probes,
+//!   the solution check's dt/2 and h/2 re-runs, the time-step divisor k of
+//!   [`crate::solver::time_step_for`] and the irregularity lead-in (`docs/limits.md`, "What
+//!   the estimate counts").
 //! * **Memory**: the estimated peak (see [`Estimate`] for the terms) ≤ [`MAX_MEMORY_BYTES`].
 //!
 //! The ceilings are constants, not a fraction of the machine's memory, so that the same inputs
