@@ -1535,6 +1535,9 @@ pub struct BridgeOutline {
     pub span_m: f64,
     /// First natural frequency of the bare span, Hz (it sets the free-vibration tail).
     pub f1_hz: f64,
+    /// The EN 1990 A2 deck filter's cut-off, Hz (it sets the time-step divisor of each run,
+    /// [`crate::solver::time_step_for`]).
+    pub f_cut_hz: f64,
     /// The speeds that would be assessed before bisection (grid ∪ proposed ∪ margin ∪
     /// refinement), m/s.
     pub speeds_m_per_s: Vec<f64>,
@@ -1553,8 +1556,18 @@ pub struct SweepOutline {
     pub axles: usize,
     /// Distance from the first to the last axle, m.
     pub axle_spread_m: f64,
-    /// Time step, s.
+    /// Time step, s: the inventory's `[analysis] dt_s`, the upper bound of every run's step.
     pub dt_s: f64,
+    /// `[analysis] time_step = "fixed"`: every run at `dt_s` (else `dt_s / k`,
+    /// [`crate::solver::time_step_for`]).
+    pub fixed_dt: bool,
+    /// Shortest irregularity wavelength (None: smooth rail), m.
+    pub lambda_min_m: Option<f64>,
+    /// Resonance refinement and bisection of the limit speed (up to
+    /// [`MAX_BISECTION_ROUNDS`] probes per bridge).
+    pub refine: bool,
+    /// The solution check (dt/2 and h/2 re-runs of every seed of the checked cases).
+    pub solution_check: bool,
     /// Per bridge, inventory order.
     pub bridges: Vec<BridgeOutline>,
 }
@@ -1585,6 +1598,7 @@ pub fn outline(inv: &Inventory, codes: &Codes, overrides: &Overrides) -> Result<
                 id: b.id.clone(),
                 span_m: b.span_m,
                 f1_hz: bp.freqs[0],
+                f_cut_hz: bp.f_cut_hz,
                 speeds_m_per_s: bp.speeds,
                 structures,
             })
@@ -1595,6 +1609,10 @@ pub fn outline(inv: &Inventory, codes: &Codes, overrides: &Overrides) -> Result<
         axles: plan.axles.len(),
         axle_spread_m: if spread.is_finite() { spread } else { 0.0 },
         dt_s: plan.newmark.dt_s,
+        fixed_dt: plan.fixed_dt,
+        lambda_min_m: plan.lambda_min_m,
+        refine: plan.refine,
+        solution_check: inv.assessment.solution_check && !overrides.no_refinement,
         bridges,
     })
 }

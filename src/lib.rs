@@ -33,6 +33,7 @@
 
 pub mod analytical;
 pub mod assess;
+pub mod bounds;
 pub mod codes;
 pub mod compliance;
 pub mod en1991_2;

@@ -14,8 +14,12 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::inventory::{check_unique, validate_train, validate_vehicle, Ctx, RawTrain, RawVehicle};
+use super::inventory::{
+    check_unique, key_path, read_input, shorten, validate_train, validate_vehicle, Ctx, RawTrain,
+    RawVehicle,
+};
 use super::{Train, Vehicle};
+use crate::bounds;
 use crate::error::{Error, Result};
 
 /// The default library directory, relative to the working directory (`--trains DIR`).
@@ -80,16 +84,39 @@ impl TrainLibrary {
             let p = e.path();
             if p.extension().is_some_and(|x| x == "toml") && p.is_file() {
                 files.push(p);
+                // Refused as soon as the count passes the bound (a directory of millions of
+                // files is not listed to its end).
+                if let Err(e) = bounds::LIBRARY_FILES.check_count(files.len() as i128) {
+                    return Err(Error::Usage(format!(
+                        "{}: the train library holds too many *.toml files: train library \
+                         files: {}",
+                        dir.display(),
+                        bounds::OutOfRange {
+                            expected: e.expected,
+                            got: format!("more than {}", files.len() - 1),
+                        }
+                    )));
+                }
             }
         }
         files.sort();
         let mut sources = Vec::with_capacity(files.len());
+        let mut total = 0u64;
         for f in &files {
-            let src = std::fs::read_to_string(f).map_err(|source| Error::Io {
-                action: "read",
-                path: f.clone(),
-                source,
-            })?;
+            let src = read_input(f, "a train library file")?;
+            total += src.len() as u64;
+            if let Err(e) = bounds::LIBRARY_BYTES.check_count(i128::from(total)) {
+                return Err(Error::Usage(format!(
+                    "{}: the train library's files are too large together (reading {}): train \
+                     library size: {}",
+                    dir.display(),
+                    f.display(),
+                    bounds::OutOfRange {
+                        expected: e.expected,
+                        got: format!("at least {total}"),
+                    }
+                )));
+            }
             sources.push(src);
         }
         Self::parse(dir, &files, &sources)
@@ -105,10 +132,18 @@ impl TrainLibrary {
         for (path, src) in files.iter().zip(sources) {
             let cx = Ctx { path, src };
             let raw: RawLibraryFile = toml::from_str(src).map_err(|e| {
+                let key = e
+                    .span()
+                    .and_then(|at| key_path(src, &at))
+                    .map(|k| shorten(&k, 120))
+                    .unwrap_or_default();
                 cx.err_at(
                     e.span().map(|s| s.start),
-                    String::new(),
-                    format!("invalid train library TOML: {}", e.message()),
+                    key,
+                    format!(
+                        "invalid train library TOML: {}",
+                        shorten(e.message().trim(), 300)
+                    ),
                 )
             })?;
             raws.push(raw);
@@ -124,7 +159,7 @@ impl TrainLibrary {
             let cx = Ctx { path, src };
             for (i, v) in raw.vehicles.iter().enumerate() {
                 let vehicle = validate_vehicle(&cx, i, v)?;
-                lib.check_not_defined(&cx, "vehicle", &vehicle.id, &v.get_ref().id)?;
+                lib.check_not_defined(&cx, ("vehicle", i), &vehicle.id, &v.get_ref().id)?;
                 lib.vehicles.push((vehicle, path.clone()));
             }
         }
@@ -133,7 +168,7 @@ impl TrainLibrary {
             let cx = Ctx { path, src };
             for (i, t) in raw.trains.iter().enumerate() {
                 let train = validate_train(&cx, i, t, &vehicles)?;
-                lib.check_not_defined(&cx, "train", &train.id, &t.get_ref().id)?;
+                lib.check_not_defined(&cx, ("train", i), &train.id, &t.get_ref().id)?;
                 lib.trains.push((train, path.clone()));
             }
         }
@@ -154,7 +189,7 @@ impl TrainLibrary {
     pub(super) fn check_not_defined(
         &self,
         cx: &Ctx<'_>,
-        what: &str,
+        (what, index): (&str, usize),
         id: &str,
         at: &Spanned<String>,
     ) -> Result<()> {
@@ -171,7 +206,7 @@ impl TrainLibrary {
                 .map(|(i, _)| *i),
             id,
             at,
-            what,
+            (what, index),
         )?;
         if let Some((_, file)) = defined.iter().find(|(i, _)| i.as_str() == id) {
             return Err(cx.err_at(
