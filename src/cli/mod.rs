@@ -94,9 +94,11 @@ struct AssessArgs {
     /// Directory of rule tables.
     #[arg(long, default_value = "codes")]
     codes: PathBuf,
-    /// Output formats (comma-separated): json, html, pdf. `results.json` and the per-bridge
-    /// CSVs are always written (verify and merge read them); html adds `report.html`, pdf adds
-    /// `report.pdf` (needs the `typst` CLI).
+    /// Output formats (comma-separated): json, html, pdf, pdf-per-bridge. `results.json` and
+    /// the per-bridge CSVs are always written (verify and merge read them); html adds
+    /// `report.html` (the inventory summary) and one page per bridge in `bridges/`, pdf adds
+    /// `report.pdf` (needs the `typst` CLI), pdf-per-bridge also one PDF per bridge in
+    /// `bridges/`.
     #[arg(long, default_value = "json,html", value_delimiter = ',')]
     format: Vec<String>,
     /// Speed grid FROM:TO:STEP in m/s (default: the inventory's [sweep]).

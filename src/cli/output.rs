@@ -23,6 +23,9 @@ pub(crate) enum Format {
     Html,
     /// `report.pdf` via the `typst` CLI.
     Pdf,
+    /// `report.pdf` and one PDF per bridge, `bridges/<id>.pdf` (the summary's cover and that
+    /// bridge's chapter).
+    PdfPerBridge,
 }
 
 /// Parses `--format` values.
@@ -33,9 +36,11 @@ pub(crate) fn parse_formats(values: &[String]) -> anyhow::Result<Vec<Format>> {
             "json" => Format::Json,
             "html" => Format::Html,
             "pdf" => Format::Pdf,
+            "pdf-per-bridge" => Format::PdfPerBridge,
             other => {
                 return Err(Error::Usage(format!(
-                    "--format {other:?}: expected a comma-separated list of json, html, pdf"
+                    "--format {other:?}: expected a comma-separated list of json, html, pdf, \
+                     pdf-per-bridge"
                 ))
                 .into())
             }
@@ -98,16 +103,17 @@ pub(crate) fn manifest(
 
 /// Fails early (before any run) when `--format pdf` is asked for and typst cannot be run.
 pub(crate) fn check_formats(formats: &[Format]) -> anyhow::Result<()> {
-    if formats.contains(&Format::Pdf) {
+    if formats.contains(&Format::Pdf) || formats.contains(&Format::PdfPerBridge) {
         pdf::typst_version().map_err(|e| Error::Usage(e.to_string()))?;
     }
     Ok(())
 }
 
 /// Writes the outputs of an assessment into `out`: the per-bridge CSVs and `results.json`
-/// always, then the reports of `formats` (`report.html`; `report.pdf` with its Typst sources
-/// and figures in `report-src/`). Every file is complete or absent: each is written to a
-/// temporary sibling and renamed.
+/// always, then the reports of `formats` (`report.html` with one page per bridge in
+/// `bridges/`; `report.pdf` with its Typst sources and figures in `report-src/`, and with
+/// `pdf-per-bridge` one PDF per bridge in `bridges/`). Every file is complete or absent: each
+/// is written to a temporary sibling and renamed.
 pub(crate) fn write_outputs(
     inv: &Inventory,
     codes: &Codes,
@@ -120,7 +126,9 @@ pub(crate) fn write_outputs(
     write_csvs(results, out)?;
     let json = serde_json::to_string_pretty(results)? + "\n";
     write_atomically(&out.join("results.json"), |w| w.write_all(json.as_bytes()))?;
-    if !(formats.contains(&Format::Html) || formats.contains(&Format::Pdf)) {
+    let pdf_per_bridge = formats.contains(&Format::PdfPerBridge);
+    let want_pdf = formats.contains(&Format::Pdf) || pdf_per_bridge;
+    if !(formats.contains(&Format::Html) || want_pdf) {
         return Ok(());
     }
     let data = report::build(&report::Inputs {
@@ -130,11 +138,24 @@ pub(crate) fn write_outputs(
         overrides,
         signoff,
     })?;
+    let bridges_dir = out.join("bridges");
+    if formats.contains(&Format::Html) || pdf_per_bridge {
+        std::fs::create_dir_all(&bridges_dir).map_err(|source| Error::Io {
+            action: "create",
+            path: bridges_dir.clone(),
+            source,
+        })?;
+    }
     if formats.contains(&Format::Html) {
         let html = report::html::render(&data)?;
-        write_atomically(&out.join("report.html"), |w| w.write_all(html.as_bytes()))?;
+        for (path, page) in &html.bridges {
+            write_atomically(&out.join(path), |w| w.write_all(page.as_bytes()))?;
+        }
+        write_atomically(&out.join("report.html"), |w| {
+            w.write_all(html.summary.as_bytes())
+        })?;
     }
-    if formats.contains(&Format::Pdf) {
+    if want_pdf {
         let src = out.join("report-src");
         let typ = pdf::write_sources(&data, &src).map_err(|e| Error::Usage(e.to_string()))?;
         let epoch = results
@@ -143,13 +164,25 @@ pub(crate) fn write_outputs(
             .and_then(|m| humantime::parse_rfc3339(&m.date).ok())
             .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
             .map_or(0, |d| d.as_secs());
-        let tmp = out.join("report.pdf.tmp");
-        pdf::compile(&typ, &src, &tmp, epoch).context("PDF report")?;
-        std::fs::rename(&tmp, out.join("report.pdf")).map_err(|source| Error::Io {
-            action: "rename into",
-            path: out.join("report.pdf"),
-            source,
-        })?;
+        let compile_into = |target: PathBuf, bridge: Option<&str>| -> anyhow::Result<()> {
+            let tmp = target.with_extension("pdf.tmp");
+            pdf::compile(&typ, &src, &tmp, epoch, bridge).with_context(|| match bridge {
+                Some(id) => format!("PDF report of bridge {id}"),
+                None => "PDF report".to_string(),
+            })?;
+            std::fs::rename(&tmp, &target).map_err(|source| Error::Io {
+                action: "rename into",
+                path: target.clone(),
+                source,
+            })?;
+            Ok(())
+        };
+        compile_into(out.join("report.pdf"), None)?;
+        if pdf_per_bridge {
+            for b in &data.bridges {
+                compile_into(bridges_dir.join(format!("{}.pdf", b.id)), Some(&b.id))?;
+            }
+        }
     }
     Ok(())
 }

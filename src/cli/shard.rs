@@ -22,7 +22,7 @@ pub(crate) struct MergeArgs {
     /// Output directory (results.json, one CSV per bridge, the reports).
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Output formats (comma-separated): json, html, pdf, as for assess.
+    /// Output formats (comma-separated): json, html, pdf, pdf-per-bridge, as for assess.
     #[arg(long, default_value = "json,html", value_delimiter = ',')]
     format: Vec<String>,
     /// The inventory, when it is not at the path the shards were given (relative to the

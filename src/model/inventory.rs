@@ -11,8 +11,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::{
-    Analysis, Bridge, CoachParams, Inventory, Signoff, SignoffEntry, SiteConditions, Sweep,
-    TrackClass, TrackFoundationBasis, Train, TrainCoach, Vehicle,
+    Analysis, Bridge, CoachParams, Inventory, ReportMeta, Signoff, SignoffEntry, SiteConditions,
+    Sweep, TrackClass, TrackFoundationBasis, Train, TrainCoach, Vehicle,
 };
 use crate::error::{line_col, Error, InputError, Result};
 
@@ -35,6 +35,20 @@ struct RawInventory {
     sweep: Option<Spanned<RawSweep>>,
     #[serde(default)]
     signoff: Option<RawSignoff>,
+    #[serde(default)]
+    report: Option<RawReport>,
+}
+
+/// `[report]`: the document identification of the report's cover.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawReport {
+    title: Option<Spanned<String>>,
+    document_number: Option<Spanned<String>>,
+    revision: Option<Spanned<String>>,
+    status: Option<Spanned<String>>,
+    client: Option<Spanned<String>>,
+    project: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -336,6 +350,7 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
         description: None,
     });
     let signoff = validate_signoff(&cx, raw.signoff)?;
+    let report = validate_report(&cx, raw.report)?;
     Ok((
         Inventory {
             path: path.to_path_buf(),
@@ -348,6 +363,7 @@ fn parse_impl(path: &Path, src: &str, keep_going: bool) -> Result<(Inventory, Ve
             tracks,
             sweep,
             signoff,
+            report,
         },
         invalid,
     ))
@@ -381,6 +397,45 @@ fn validate_signoff(cx: &Ctx<'_>, raw: Option<RawSignoff>) -> Result<Signoff> {
             name: r.approved_by,
             date: date(r.approved_date, "approved_date")?,
         },
+    })
+}
+
+/// Longest accepted `[report] title`, characters: a cover line, not a paragraph.
+const REPORT_TITLE_MAX_CHARS: usize = 200;
+/// Longest accepted value of the other `[report]` keys, characters.
+const REPORT_FIELD_MAX_CHARS: usize = 100;
+/// Longest accepted `[report] revision`, characters ("P01", "C2", "Rev. 3").
+const REPORT_REVISION_MAX_CHARS: usize = 16;
+
+/// `[report]`: every key optional; a value given must be a single line of text (no control
+/// characters), not blank, and at most a cover line long.
+fn validate_report(cx: &Ctx<'_>, raw: Option<RawReport>) -> Result<ReportMeta> {
+    let Some(r) = raw else {
+        return Ok(ReportMeta::default());
+    };
+    let text = |v: Option<Spanned<String>>, key: &str, max: usize| -> Result<Option<String>> {
+        let Some(v) = v else { return Ok(None) };
+        let s = v.get_ref();
+        let n = s.chars().count();
+        if s.trim().is_empty() || n > max || s.chars().any(char::is_control) {
+            return Err(cx.err_at(
+                Some(v.span().start),
+                format!("report.{key}"),
+                format!(
+                    "expected one line of text, 1–{max} characters without control characters \
+                     (line breaks, tabs), got {s:?}"
+                ),
+            ));
+        }
+        Ok(Some(s.trim().to_string()))
+    };
+    Ok(ReportMeta {
+        title: text(r.title, "title", REPORT_TITLE_MAX_CHARS)?,
+        document_number: text(r.document_number, "document_number", REPORT_FIELD_MAX_CHARS)?,
+        revision: text(r.revision, "revision", REPORT_REVISION_MAX_CHARS)?,
+        status: text(r.status, "status", REPORT_FIELD_MAX_CHARS)?,
+        client: text(r.client, "client", REPORT_FIELD_MAX_CHARS)?,
+        project: text(r.project, "project", REPORT_FIELD_MAX_CHARS)?,
     })
 }
 

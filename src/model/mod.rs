@@ -37,6 +37,28 @@ pub struct Inventory {
     pub sweep: Sweep,
     /// `[signoff]`: who prepares, checks and approves the report (blank where absent).
     pub signoff: Signoff,
+    /// `[report]`: the document identification printed on the report's cover (blank where
+    /// absent).
+    pub report: ReportMeta,
+}
+
+/// The document identification of a report (`[report]` in the inventory): what a
+/// consultant's cover sheet carries. Every field is optional; an absent one is left blank on
+/// the cover (the title then defaults to the inventory name).
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ReportMeta {
+    /// Report title.
+    pub title: Option<String>,
+    /// Document number (the client's or the consultant's reference).
+    pub document_number: Option<String>,
+    /// Revision (e.g. "A", "P01", "2").
+    pub revision: Option<String>,
+    /// Status (e.g. "draft", "for checking", "issued").
+    pub status: Option<String>,
+    /// Client.
+    pub client: Option<String>,
+    /// Project.
+    pub project: Option<String>,
 }
 
 /// One line of a report's sign-off block.

@@ -1,58 +1,124 @@
-//! Assessment reports: the report data (one structure both renderers read), the figures, the
+//! Assessment reports: the report data (one structure every renderer reads), the figures, the
 //! HTML report (askama, [`html`]) and the PDF report (a Typst document compiled by the `typst`
 //! CLI, [`pdf`]).
 //!
+//! # Structure (issue 26: the report a consultant would hand in)
+//!
+//! [`ReportData`] is laid out as the document is read:
+//!
+//! 1. **Cover** ([`Cover`]): title, project, client, document number, revision, status and
+//!    date from the inventory's `[report]`, and the prepared / checked / approved block from
+//!    `[signoff]` (or the command line).
+//! 2. **Executive summary** ([`summary`]): sentences generated from the results — which
+//!    bridges fail at their proposed speed, the speed each can take and what governs it, the
+//!    recommended speed restrictions — and the inventory table (one row per bridge, by line
+//!    and chainage) with the figures that compare the bridges.
+//! 3. **Design basis** ([`basis`]): the rule sets applied with their editions, how a verdict
+//!    and the permissible speed are decided, the sweep, the model with its assumptions and
+//!    limitations, the input tables (bridges, vehicles, trains, track) and the input caveats
+//!    found in the data; for spans of the seed paper, the comparison with its Tables 5–6.
+//! 4. **One chapter per bridge** ([`chapter`], [`figures`]): the governing case whole (rule,
+//!    rule set, document and clause, value, limit, utilisation, speed, track, seed, ties),
+//!    the verdict tables grouped by what they check, resonances and the figures.
+//! 5. **Appendices** ([`Appendix`]): the runs that did not complete normally, the rules that
+//!    apply to no swept speed (listed once for the inventory), the reproducibility manifest.
+//!
+//! The items the verdict-semantics and response-credibility work will add to the results
+//! (rule kinds, governing and informative rule sets, the speed margin, the band over
+//! irregularity seeds, the solution check of the governing run) each have their place here
+//! already: [`GoverningCase::checks`], [`DesignBasis::decision`], [`VerdictGroup`] (grouped by
+//! the quantity checked until rules carry a kind). Until the results carry them, the report
+//! says that they are not available; it never fills them with numbers of its own.
+//!
+//! # Where the numbers come from
+//!
 //! [`ReportData`] is built from a finished assessment ([`crate::assess::AssessResults`]) plus
-//! what the results do not hold: the rule texts (document, clause, description) from the rule
-//! tables, the section properties from the inventory, and — for the time-history figure — one
-//! re-run of the governing resonance case ([`crate::assess::rerun`]), which reproduces the
-//! stored run exactly. Every number is formatted here, at reporting precision, so the HTML, the
-//! PDF and the golden tests see the same text; no user string reaches Typst source (the
-//! template reads `report-data.json`) and askama escapes every string in the HTML.
+//! what the results do not hold: the rule texts (document, clause, confidence) from the rule
+//! tables, the section, vehicle and track properties from the inventory, and — for the
+//! time-history figures — re-runs of the governing and the proposed-speed case
+//! ([`crate::assess::rerun`]), which reproduce the stored runs exactly. Every number is
+//! formatted here, at reporting precision, so the HTML, the PDF and the golden tests see the
+//! same text; no user string reaches Typst source (the template reads `report-data.json`)
+//! and askama escapes every string in the HTML. The bridges are built in parallel (rayon)
+//! and collected in inventory order, so the data do not depend on the number of threads.
 
+pub mod basis;
+pub mod chapter;
+pub mod figures;
 pub mod html;
 pub mod pdf;
 pub mod plot;
+pub mod summary;
 
-use std::collections::BTreeMap;
-
+use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::assess::{AssessResults, BridgeResult, Overrides, RuleVerdict, RunResult};
-use crate::codes::{Codes, Quantity};
+use crate::assess::{AssessResults, Overrides};
+use crate::codes::Codes;
 use crate::error::Result;
-use crate::fe::modes;
 use crate::model::{Inventory, Signoff};
-use crate::signal::spectrum::{amplitude_spectrum, Window};
-use plot::{Chart, Curve, Marker, Style};
+
+pub use basis::{
+    Caveat, CodeRow, DesignBasis, SeedComparison, Table5Row, Table6Row, TrackRow, TrainRow,
+};
+pub use chapter::{
+    BridgeSection, GoverningCase, ResonanceRow, RunRow, VerdictGroup, VerdictRow,
+};
+pub use summary::SummaryRow;
 
 /// Everything a report shows.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReportData {
-    /// Report title.
-    pub title: String,
-    /// Inventory description, if any.
-    pub description: Option<String>,
-    /// Date of the assessment (RFC 3339 date part).
-    pub date: String,
-    /// Counts for the summary line.
+    /// The cover.
+    pub cover: Cover,
+    /// The sign-off block (on the cover).
+    pub signoff: Vec<SignoffRow>,
+    /// Key findings for the cover: the count of passing and failing bridges and the
+    /// governing cases of the failing bridges (worst first; or, when all pass, of the bridge
+    /// with the smallest margin), at most [`summary::MAX_NAMED`].
+    pub key_findings: Vec<String>,
+    /// Executive summary: sentences generated from the results.
+    pub executive_summary: Vec<String>,
+    /// Recommended speed restrictions, one sentence per bridge that needs one.
+    pub recommendations: Vec<String>,
+    /// Bridges assessed.
+    pub bridges_total: usize,
+    /// Bridges passing at their proposed speed.
     pub bridges_passed: usize,
     /// Bridges failing at their proposed speed.
     pub bridges_failed: usize,
     /// Bridges set aside as invalid (`--keep-going`).
     pub invalid_bridges: Vec<String>,
-    /// One row per bridge, worst first.
+    /// The lines of the inventory, in order of first appearance ("" for bridges without one).
+    pub lines: Vec<String>,
+    /// One row per bridge, by line and chainage.
     pub summary: Vec<SummaryRow>,
-    /// One section per bridge, inventory order.
+    /// Figures comparing the bridges of the inventory.
+    pub comparison: Vec<Figure>,
+    /// The design basis.
+    pub basis: DesignBasis,
+    /// One chapter per bridge, inventory order.
     pub bridges: Vec<BridgeSection>,
-    /// Sweep settings as rows (label, value).
-    pub settings: Vec<(String, String)>,
-    /// The reproducibility manifest as rows (label, value).
-    pub manifest: Vec<(String, String)>,
-    /// Hashed input files (path, SHA-256).
-    pub inputs: Vec<(String, String)>,
-    /// The sign-off block.
-    pub signoff: Vec<SignoffRow>,
+    /// The appendices.
+    pub appendix: Appendix,
+}
+
+/// The cover sheet.
+#[derive(Debug, Clone, Serialize)]
+pub struct Cover {
+    /// Report title (`[report] title`, else "Dynamic assessment — " and the inventory name).
+    pub title: String,
+    /// What the report is, in one line.
+    pub subtitle: String,
+    /// Project, client, document number, revision, status and date, in that order (an absent
+    /// value is blank, to be filled in by hand).
+    pub fields: Vec<Item>,
+    /// Inventory description, if any.
+    pub description: Option<String>,
+    /// Date of the assessment (RFC 3339 date part).
+    pub date: String,
+    /// The program and build that produced the results.
+    pub produced_by: String,
 }
 
 /// One line of the sign-off block (blank name/date: sign by hand).
@@ -66,38 +132,22 @@ pub struct SignoffRow {
     pub date: String,
 }
 
-/// One row of the inventory summary.
-#[derive(Debug, Clone, Serialize)]
-pub struct SummaryRow {
-    /// Anchor of the bridge's section (`b1`, `b2`, …).
-    pub anchor: String,
-    /// Bridge id.
-    pub id: String,
-    /// Bridge name.
-    pub name: String,
-    /// Span, m.
-    pub span_m: String,
-    /// f1, Hz.
-    pub f1_hz: String,
-    /// Proposed speed, km/h.
-    pub proposed_kmh: String,
-    /// Maximum permissible speed, km/h ("none" when it fails at the lowest speed).
-    pub permissible_kmh: String,
-    /// Governing rule.
-    pub governing_rule: String,
-    /// "PASS" / "FAIL".
-    pub verdict: String,
-    /// True when it passes.
-    pub pass: bool,
-}
-
 /// A labelled value.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, PartialEq, Eq)]
 pub struct Item {
     /// Label with unit.
     pub label: String,
     /// Value.
     pub value: String,
+}
+
+impl Item {
+    pub(crate) fn new(label: impl Into<String>, value: impl Into<String>) -> Item {
+        Item {
+            label: label.into(),
+            value: value.into(),
+        }
+    }
 }
 
 /// A figure: the SVG and the file it is written to for the PDF.
@@ -112,78 +162,43 @@ pub struct Figure {
     pub svg: String,
 }
 
-/// One row of a verdict table.
+/// The appendices: bulky data, listed once.
 #[derive(Debug, Clone, Serialize)]
-pub struct VerdictRow {
+pub struct Appendix {
+    /// Per bridge, the runs that did not complete normally (lost wheel contact, diverged,
+    /// failed); bridges without such runs are left out.
+    pub runs: Vec<RunsBlock>,
+    /// Rules that apply at no swept speed, each once with its reason and the bridges it
+    /// concerns.
+    pub not_applicable: Vec<NotApplicableRow>,
+    /// The reproducibility manifest (version, git revision, command, date).
+    pub manifest: Vec<Item>,
+    /// Hashed input files (label: path, value: SHA-256).
+    pub inputs: Vec<Item>,
+}
+
+/// The runs of one bridge that did not complete normally.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunsBlock {
+    /// Bridge id.
+    pub id: String,
+    /// Anchor of its chapter.
+    pub anchor: String,
+    /// Its HTML page (relative to `report.html`).
+    pub page: String,
+    /// The runs.
+    pub rows: Vec<RunRow>,
+}
+
+/// A rule that applies at no swept speed.
+#[derive(Debug, Clone, Serialize)]
+pub struct NotApplicableRow {
     /// Rule id.
     pub rule_id: String,
-    /// Document and clause.
-    pub clause: String,
-    /// What is checked (quantity and unit).
-    pub quantity: String,
-    /// Value.
-    pub value: String,
-    /// Limit (with comparison).
-    pub limit: String,
-    /// Utilisation value/limit.
-    pub utilisation: String,
-    /// "pass", "fail", "n/a".
-    pub status: String,
-    /// Reason when not applicable, or the speed of the worst case.
-    pub note: String,
-}
-
-/// One resonance row.
-#[derive(Debug, Clone, Serialize)]
-pub struct ResonanceRow {
-    /// Harmonic n (or "-" when unmatched).
-    pub n: String,
-    /// Track class (observed) or "" (predicted).
-    pub track: String,
-    /// Speed, m/s.
-    pub speed_m_per_s: String,
-    /// Speed, km/h.
-    pub speed_kmh: String,
-    /// Speed parameter S1 = v/(2·f1·L).
-    pub s1: String,
-    /// Max midspan displacement at that speed, mm (observed only).
-    pub displacement_mm: String,
-}
-
-/// One bridge's section.
-#[derive(Debug, Clone, Serialize)]
-pub struct BridgeSection {
-    /// Anchor (`b1`, …).
-    pub anchor: String,
-    /// Id.
-    pub id: String,
-    /// Headline: "PASS" / "FAIL".
-    pub verdict: String,
-    /// True when it passes.
-    pub pass: bool,
-    /// Headline sentence on the permissible speed and the governing rule.
-    pub headline: String,
-    /// Identification rows.
-    pub identification: Vec<Item>,
-    /// Input rows.
-    pub inputs: Vec<Item>,
-    /// Natural frequencies, Hz.
-    pub frequencies: Vec<Item>,
-    /// Predicted resonance speeds.
-    pub predicted: Vec<ResonanceRow>,
-    /// Observed resonance peaks.
-    pub observed: Vec<ResonanceRow>,
-    /// Runs that diverged, failed or lost contact (speed, track, status, detail).
-    pub problems: Vec<Item>,
-    /// Verdicts at the proposed speed.
-    pub at_proposed: Vec<VerdictRow>,
-    /// Worst verdict of each rule over the swept range (applicable rules only).
-    pub worst: Vec<VerdictRow>,
-    /// Rules that applied at no swept speed, with the reason (one line each, instead of rows
-    /// of dashes in the tables).
-    pub not_applicable: Vec<Item>,
-    /// Figures in report order.
-    pub figures: Vec<Figure>,
+    /// Why it does not apply.
+    pub reason: String,
+    /// The bridges concerned ("all bridges" when every one).
+    pub bridges: String,
 }
 
 /// Input to [`build`].
@@ -194,22 +209,39 @@ pub struct Inputs<'a> {
     pub inventory: &'a Inventory,
     /// Its rule tables (clauses, descriptions, FTA curves).
     pub codes: &'a Codes,
-    /// The overrides it ran with (for the re-run of the governing case).
+    /// The overrides it ran with (for the re-runs of the time histories).
     pub overrides: &'a Overrides,
     /// Sign-off (inventory `[signoff]` merged with command-line flags).
     pub signoff: &'a Signoff,
 }
 
-/// Significant-digit formatting for reports (4 significant digits).
-fn sig(x: f64) -> String {
-    if x.is_finite() {
-        crate::codes::rule::short(x)
+/// Significant-digit formatting for reports (4 significant digits); values of a million and
+/// more or below 0.001 in scientific notation ("2.133e8", "3.217e-5").
+pub(crate) fn sig(x: f64) -> String {
+    if !x.is_finite() {
+        return "-".into();
+    }
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) {
+        let s = format!("{x:.3e}");
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let m = if m.contains('.') {
+                    m.trim_end_matches('0').trim_end_matches('.')
+                } else {
+                    m
+                };
+                format!("{m}e{e}")
+            }
+            None => s,
+        }
     } else {
-        "-".into()
+        crate::codes::rule::short(x)
     }
 }
 
-fn fixed(x: f64, d: usize) -> String {
+/// Fixed decimals; a value that rounds to zero is written without a sign.
+pub(crate) fn fixed(x: f64, d: usize) -> String {
     if x.is_finite() {
         let s = format!("{x:.d$}");
         if s.trim_start_matches('-')
@@ -225,895 +257,178 @@ fn fixed(x: f64, d: usize) -> String {
     }
 }
 
-fn opt(x: Option<f64>, f: impl Fn(f64) -> String) -> String {
+pub(crate) fn opt(x: Option<f64>, f: impl Fn(f64) -> String) -> String {
     x.map_or_else(|| "-".into(), f)
 }
 
-/// Builds the report data, re-running the governing resonance case of every bridge for its
-/// time history.
+/// A speed in m/s as "61.14 m/s (220.1 km/h)".
+pub(crate) fn speed_text(v_m_per_s: f64) -> String {
+    format!(
+        "{} m/s ({} km/h)",
+        fixed(v_m_per_s, 2),
+        fixed(v_m_per_s * 3.6, 1)
+    )
+}
+
+/// The HTML page of a bridge, relative to `report.html`.
+#[must_use]
+pub fn bridge_page(id: &str) -> String {
+    format!("bridges/{id}.html")
+}
+
+/// Builds the report data, re-running the governing and the proposed-speed case of every
+/// bridge for its time histories (in parallel; the result does not depend on the thread
+/// count).
 ///
 /// # Errors
 /// A re-run that cannot be set up (inconsistent inputs); a diverged re-run is not an error
 /// (its figure says "no data").
 pub fn build(inp: &Inputs<'_>) -> Result<ReportData> {
     let r = inp.results;
-    let mut bridges = Vec::with_capacity(r.bridges.len());
-    for (i, b) in r.bridges.iter().enumerate() {
-        bridges.push(bridge_section(inp, b, format!("b{}", i + 1))?);
-    }
-    let mut summary: Vec<SummaryRow> = r
+    let bridges = r
         .bridges
-        .iter()
-        .zip(&bridges)
-        .map(|(b, s)| SummaryRow {
-            anchor: s.anchor.clone(),
-            id: b.id.clone(),
-            name: b.name.clone().unwrap_or_default(),
-            span_m: fixed(b.span_m, 2),
-            f1_hz: fixed(b.frequencies_hz[0], 3),
-            proposed_kmh: fixed(b.proposed_speed_kmh, 1),
-            permissible_kmh: opt(b.permissible_speed_kmh, |v| fixed(v, 1)),
-            governing_rule: b.governing_rule.clone().unwrap_or_else(|| "-".into()),
-            verdict: b.verdict.to_uppercase(),
-            pass: b.verdict == "pass",
-        })
-        .collect();
-    // Worst first: failing bridges, then by the margin of the permissible over the proposed
-    // speed (no permissible speed is the worst), then by id.
-    let margin = |b: &BridgeResult| {
-        b.permissible_speed_kmh
-            .map_or(f64::NEG_INFINITY, |p| p - b.proposed_speed_kmh)
-    };
-    let order: BTreeMap<&str, f64> = r
-        .bridges
-        .iter()
-        .map(|b| (b.id.as_str(), margin(b)))
-        .collect();
-    summary.sort_by(|a, b| {
-        a.pass
-            .cmp(&b.pass)
-            .then(order[a.id.as_str()].total_cmp(&order[b.id.as_str()]))
-            .then(a.id.cmp(&b.id))
-    });
-    let s = &r.settings;
-    let mut settings = vec![
-        (
-            "Speed grid".into(),
-            format!(
-                "{}–{} m/s in steps of {} m/s ({}–{} km/h){}",
-                sig(s.speed_min_m_per_s),
-                sig(s.speed_max_m_per_s),
-                sig(s.speed_step_m_per_s),
-                fixed(s.speed_min_m_per_s * 3.6, 1),
-                fixed(s.speed_max_m_per_s * 3.6, 1),
-                if s.resonance_refinement {
-                    ", refined ±3 % around each predicted resonance speed"
-                } else {
-                    ""
-                }
-            ),
-        ),
-        ("Track classes".into(), s.tracks.join(", ")),
-        ("Train".into(), s.train.clone()),
-        ("Vehicle model".into(), s.model.clone()),
-        (
-            "Irregularity".into(),
-            match s.irregularity_class {
-                Some(c) => format!(
-                    "FRA class {c}, seeds {}",
-                    s.seeds
-                        .iter()
-                        .map(ToString::to_string)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-                None => "none (smooth rail)".into(),
-            },
-        ),
-        ("Rule sets".into(), s.rule_sets.join(", ")),
-        (
-            "Time integration".into(),
-            format!(
-                "Newmark β = {}, γ = {}, Δt = {} s",
-                sig(s.newmark_beta),
-                sig(s.newmark_gamma),
-                sig(s.dt_s)
-            ),
-        ),
-        (
-            "Approach length".into(),
-            format!("{} m", sig(s.approach_length_m)),
-        ),
-    ];
-    settings.retain(|(_, v)| !v.is_empty());
-    let (manifest, inputs, date) = match &r.manifest {
-        Some(m) => (
-            vec![
-                ("spancheck version".into(), m.spancheck_version.clone()),
-                ("Git revision".into(), m.git_revision.clone()),
-                ("Command".into(), m.command.join(" ")),
-                (
-                    "Date".into(),
-                    format!("{} (from {})", m.date, m.date_source),
-                ),
-            ],
-            std::iter::once(&m.inventory)
-                .chain(&m.rule_tables)
-                .map(|f| (f.path.clone(), f.sha256.clone()))
-                .collect(),
-            m.date.get(..10).unwrap_or(&m.date).to_string(),
-        ),
-        None => (Vec::new(), Vec::new(), String::new()),
-    };
+        .par_iter()
+        .enumerate()
+        .map(|(i, b)| chapter::bridge_section(inp, b, format!("b{}", i + 1)))
+        .collect::<Result<Vec<BridgeSection>>>()?;
+    let basis = basis::design_basis(inp);
+    let (executive_summary, recommendations) = summary::executive_summary(inp, &bridges, &basis);
+    let key_findings = summary::key_findings(r, &bridges);
+    let (summary_rows, lines) = summary::rows(r, &bridges);
+    let comparison = figures::comparison(inp);
+    let appendix = appendix(inp, &bridges);
+    let cover = cover(inp);
     let row = |role: &str, e: &crate::model::SignoffEntry| SignoffRow {
         role: role.into(),
         name: e.name.clone().unwrap_or_default(),
         date: e.date.clone().unwrap_or_default(),
     };
     Ok(ReportData {
-        title: format!(
-            "Dynamic assessment — {}",
-            r.inventory_name
-                .clone()
-                .unwrap_or_else(|| inp.inventory.path.display().to_string())
-        ),
-        description: inp.inventory.description.clone(),
-        date,
-        bridges_passed: r.bridges_passed,
-        bridges_failed: r.bridges_failed,
-        invalid_bridges: r.invalid_bridges.clone(),
-        summary,
-        bridges,
-        settings,
-        manifest,
-        inputs,
+        cover,
         signoff: vec![
             row("Prepared by", &inp.signoff.prepared),
             row("Checked by", &inp.signoff.checked),
             row("Approved by", &inp.signoff.approved),
         ],
+        key_findings,
+        executive_summary,
+        recommendations,
+        bridges_total: r.bridges.len(),
+        bridges_passed: r.bridges_passed,
+        bridges_failed: r.bridges_failed,
+        invalid_bridges: r.invalid_bridges.clone(),
+        lines,
+        summary: summary_rows,
+        comparison,
+        basis,
+        bridges,
+        appendix,
     })
 }
 
-fn rule_clause(codes: &Codes, id: &str) -> (String, String) {
-    match codes.rule(id) {
-        Some(rule) => (
-            format!("{} ({}) {}", rule.document, rule.edition, rule.clause),
-            format!("{} ({})", rule.quantity.id(), rule.unit),
+fn cover(inp: &Inputs<'_>) -> Cover {
+    let r = inp.results;
+    let meta = &inp.inventory.report;
+    let name = r
+        .inventory_name
+        .clone()
+        .unwrap_or_else(|| inp.inventory.path.display().to_string());
+    let date = r
+        .manifest
+        .as_ref()
+        .map(|m| m.date.get(..10).unwrap_or(&m.date).to_string())
+        .unwrap_or_default();
+    let field = |label: &str, v: &Option<String>| Item::new(label, v.clone().unwrap_or_default());
+    let n = r.bridges.len();
+    Cover {
+        title: meta
+            .title
+            .clone()
+            .unwrap_or_else(|| format!("Dynamic assessment — {name}")),
+        subtitle: format!(
+            "Dynamic assessment of {n} existing bridge{} for higher train speeds: coupled \
+             train–track–bridge analysis over a speed sweep, checked against the rule sets listed \
+             in the design basis ({name})",
+            if n == 1 { "" } else { "s" }
         ),
-        None => match id {
-            "SPANCHECK-RUN" => (
-                "spancheck: every run completes (no divergence)".into(),
-                "run status".into(),
+        fields: vec![
+            field("Project", &meta.project),
+            field("Client", &meta.client),
+            field("Document number", &meta.document_number),
+            field("Revision", &meta.revision),
+            field("Status", &meta.status),
+            Item::new("Date", date.clone()),
+        ],
+        description: inp.inventory.description.clone(),
+        date,
+        produced_by: match &r.manifest {
+            Some(m) => format!(
+                "spancheck {} (git revision {})",
+                m.spancheck_version, m.git_revision
             ),
-            "SPANCHECK-CONTACT" => (
-                "spancheck: every wheel keeps contact".into(),
-                "min contact force (N)".into(),
-            ),
-            _ => (String::new(), String::new()),
+            None => format!("spancheck {}", r.spancheck_version),
         },
     }
 }
 
-fn verdict_row(codes: &Codes, v: &RuleVerdict, note: String) -> VerdictRow {
-    let (clause, quantity) = rule_clause(codes, &v.rule_id);
-    let compare = codes.rule(&v.rule_id).map_or("", |r| r.limit.compare());
-    VerdictRow {
-        rule_id: v.rule_id.clone(),
-        clause,
-        quantity,
-        value: opt(v.value, sig),
-        limit: opt(v.limit, |l| {
-            format!("{compare} {}", sig(l)).trim().to_string()
-        }),
-        utilisation: opt(v.utilisation, |u| fixed(u, 3)),
-        status: match v.status.as_str() {
-            "not_applicable" => "n/a".into(),
-            s => s.into(),
-        },
-        note: match (&v.reason, note.is_empty()) {
-            (Some(r), _) => r.clone(),
-            (None, false) => note,
-            (None, true) => String::new(),
-        },
-    }
-}
-
-/// Table order of verdict rows: failures first, then passes, then rules that do not apply
-/// (stable within each group, i.e. in rule-table order).
-fn status_order(status: &str) -> u8 {
-    match status {
-        "fail" => 0,
-        "pass" => 1,
-        _ => 2,
-    }
-}
-
-/// Status rank for "worst": fail > pass > n/a; then utilisation.
-fn worse(a: &RuleVerdict, b: &RuleVerdict) -> bool {
-    let rank = |v: &RuleVerdict| match v.status.as_str() {
-        "fail" => 2,
-        "pass" => 1,
-        _ => 0,
-    };
-    (rank(a), a.utilisation.unwrap_or(f64::NEG_INFINITY))
-        > (rank(b), b.utilisation.unwrap_or(f64::NEG_INFINITY))
-}
-
-fn metric_of(run: &RunResult, key: &str) -> Option<f64> {
-    let m = run.metrics.as_ref();
-    match key {
-        "max_midspan_displacement_m" => run.max_midspan_displacement_m,
-        "impact_factor" => run.impact_factor,
-        "max_deck_acceleration_m_per_s2" => run.max_deck_acceleration_m_per_s2,
-        "deck_acceleration_filtered_m_per_s2" => m.map(|m| m.deck_acceleration_filtered_m_per_s2),
-        "sperling_wz" => m.and_then(|m| m.sperling_wz),
-        "iso2631_wk_level_db" => m.map(|m| m.iso2631_wk_level_db),
-        "gb10070_vlz_db" => m.map(|m| m.gb10070_vlz_db),
-        "max_carbody_acceleration_m_per_s2" => m.and_then(|m| m.max_carbody_acceleration_m_per_s2),
-        _ => None,
-    }
-}
-
-/// Curves of a metric versus speed, one per track class, enveloped over seeds (maximum), in
-/// the metric's unit times `scale`.
-fn per_track(b: &BridgeResult, tracks: &[String], key: &str, scale: f64) -> Vec<Curve> {
-    tracks
+fn appendix(inp: &Inputs<'_>, bridges: &[BridgeSection]) -> Appendix {
+    let r = inp.results;
+    let runs = bridges
         .iter()
-        .map(|t| {
-            let mut by_speed: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
-            for run in b.runs.iter().filter(|r| &r.track == t) {
-                if let Some(y) = metric_of(run, key) {
-                    let e = by_speed
-                        .entry(run.speed_m_per_s.to_bits())
-                        .or_insert((run.speed_m_per_s, f64::NEG_INFINITY));
-                    e.1 = e.1.max(y * scale);
-                }
-            }
-            let mut points: Vec<(f64, f64)> = by_speed.into_values().collect();
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            Curve {
-                label: format!("track {t}"),
-                points,
-                style: Style::LineDots,
-            }
+        .filter(|b| !b.runs.is_empty())
+        .map(|b| RunsBlock {
+            id: b.id.clone(),
+            anchor: b.anchor.clone(),
+            page: b.page.clone(),
+            rows: b.runs.clone(),
         })
-        .collect()
-}
-
-/// A metric versus speed, enveloped (maximum) over track classes and seeds.
-fn envelope(b: &BridgeResult, key: &str, label: &str) -> Curve {
-    let mut by_speed: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
-    for run in &b.runs {
-        if let Some(y) = metric_of(run, key) {
-            let e = by_speed
-                .entry(run.speed_m_per_s.to_bits())
-                .or_insert((run.speed_m_per_s, f64::NEG_INFINITY));
-            e.1 = e.1.max(y);
-        }
-    }
-    let mut points: Vec<(f64, f64)> = by_speed.into_values().collect();
-    points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Curve {
-        label: label.into(),
-        points,
-        style: Style::LineDots,
-    }
-}
-
-/// Limit curves of every applied rule checking `q`: the limit at each swept speed where the
-/// rule applied.
-fn limit_curves(codes: &Codes, b: &BridgeResult, q: &[Quantity]) -> Vec<Curve> {
-    let mut curves: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-    for sv in &b.speeds {
-        for v in &sv.verdicts {
-            let Some(rule) = codes.rule(&v.rule_id) else {
-                continue;
-            };
-            if !q.contains(&rule.quantity) || rule.quantity.is_spectrum() {
-                continue;
-            }
-            if let Some(l) = v.limit {
-                curves
-                    .entry(v.rule_id.clone())
-                    .or_default()
-                    .push((sv.speed_m_per_s, l));
+        .collect();
+    // Each (rule, reason) once, with the bridges it concerns, in rule-table order.
+    let mut na: Vec<(String, String, Vec<String>)> = Vec::new();
+    for b in bridges {
+        for i in &b.not_applicable {
+            match na
+                .iter_mut()
+                .find(|(id, reason, _)| *id == i.label && *reason == i.value)
+            {
+                Some(e) => e.2.push(b.id.clone()),
+                None => na.push((i.label.clone(), i.value.clone(), vec![b.id.clone()])),
             }
         }
     }
-    curves
+    let order = |id: &str| inp.codes.rules().position(|r| r.id == id).unwrap_or(usize::MAX);
+    na.sort_by_key(|(id, _, _)| order(id));
+    let not_applicable = na
         .into_iter()
-        .map(|(id, points)| Curve {
-            label: format!("limit {id}"),
-            points,
-            style: Style::Limit,
-        })
-        .collect()
-}
-
-fn resonance_markers(b: &BridgeResult) -> Vec<Marker> {
-    b.predicted_resonances
-        .iter()
-        .filter(|p| p.n <= 4)
-        .map(|p| Marker {
-            x: p.speed_m_per_s,
-            label: format!("n={}", p.n),
-        })
-        .collect()
-}
-
-#[allow(clippy::too_many_lines)]
-fn bridge_section(inp: &Inputs<'_>, b: &BridgeResult, anchor: String) -> Result<BridgeSection> {
-    let codes = inp.codes;
-    let inv = inp.inventory;
-    let settings = &inp.results.settings;
-    let tracks = &settings.tracks;
-    let bridge = inv.bridge(&b.id);
-    let f1 = b.frequencies_hz[0];
-    let pass = b.verdict == "pass";
-    let governing = b.governing_rule.as_deref().map(|g| {
-        let (clause, _) = rule_clause(codes, g);
-        format!("{g} — {clause}")
-    });
-    let headline = match (b.permissible_speed_kmh, &governing) {
-        (Some(p), Some(g)) => format!(
-            "Maximum permissible speed {} km/h ({} m/s), governed by {g}. Proposed {} km/h: {}.",
-            fixed(p, 1),
-            fixed(p / 3.6, 2),
-            fixed(b.proposed_speed_kmh, 1),
-            if pass { "passes" } else { "fails" }
-        ),
-        (Some(p), None) => format!(
-            "Every check passes over the whole swept range (up to {} km/h). Proposed {} km/h: {}.",
-            fixed(p, 1),
-            fixed(b.proposed_speed_kmh, 1),
-            if pass { "passes" } else { "fails" }
-        ),
-        (None, g) => format!(
-            "No permissible speed: a check fails at the lowest swept speed{}. Proposed {} km/h: fails.",
-            g.as_ref().map_or(String::new(), |g| format!(" ({g})")),
-            fixed(b.proposed_speed_kmh, 1)
-        ),
-    };
-    let it = |label: &str, value: String| Item {
-        label: label.into(),
-        value,
-    };
-    let mut identification = vec![it("Id", b.id.clone())];
-    if let Some(n) = &b.name {
-        identification.push(it("Name", n.clone()));
-    }
-    if let Some(l) = &b.line {
-        identification.push(it("Line", l.clone()));
-    }
-    if let Some(c) = b.chainage_km {
-        identification.push(it("Chainage (km)", fixed(c, 3)));
-    }
-    let mut inputs = vec![it("Span L (m)", fixed(b.span_m, 2))];
-    if let Some(br) = bridge {
-        inputs.push(it(
-            "Young's modulus E (GPa)",
-            sig(br.youngs_modulus_pa / 1e9),
-        ));
-        inputs.push(it("Second moment of area I (m⁴)", sig(br.second_moment_m4)));
-        inputs.push(it(
-            "Flexural rigidity EI (N·m²)",
-            format!("{:.4e}", br.flexural_rigidity_n_m2()),
-        ));
-        inputs.push(it(
-            "Mass per length m (kg/m)",
-            sig(br.mass_per_length_kg_per_m),
-        ));
-        inputs.push(it(
-            "Damping ratio ζ (modes 1–2)",
-            format!("{} %", sig(br.damping_ratio * 100.0)),
-        ));
-        inputs.push(it("Element length (m)", sig(br.element_length_m)));
-        inputs.push(it("Track type", br.site.track_type.clone()));
-    }
-    inputs.push(it("Track classes", tracks.join(", ")));
-    if let Some(t) = inv.train(&settings.train) {
-        let layout = t.layout(&inv.vehicles);
-        let load: f64 = layout.axles.iter().map(|a| a.load_n).sum();
-        inputs.push(it(
-            "Train",
-            format!(
-                "{} — {} coaches, {} axles, length {} m, total static load {} kN",
-                t.name.clone().unwrap_or_else(|| t.id.clone()),
-                layout.coaches.len(),
-                layout.axles.len(),
-                fixed(layout.length_m, 2),
-                fixed(load / 1e3, 1)
-            ),
-        ));
-    }
-    inputs.push(it(
-        "Speeds assessed",
-        format!(
-            "{} speeds, {}–{} m/s",
-            b.speeds.len(),
-            opt(b.speeds.first().map(|s| s.speed_m_per_s), sig),
-            opt(b.speeds.last().map(|s| s.speed_m_per_s), sig)
-        ),
-    ));
-    if let Some(c) = b.current_speed_kmh {
-        inputs.push(it("Current line speed (km/h)", fixed(c, 1)));
-    }
-    inputs.push(it("Proposed speed (km/h)", fixed(b.proposed_speed_kmh, 1)));
-    for (t, d) in &b.static_midspan_displacement_m {
-        inputs.push(it(
-            &format!("Static midspan deflection, track {t} (mm)"),
-            fixed(d * 1e3, 3),
-        ));
-    }
-    let frequencies = b
-        .frequencies_hz
-        .iter()
-        .enumerate()
-        .map(|(i, f)| it(&format!("f{} (Hz)", i + 1), fixed(*f, 3)))
-        .collect();
-    let predicted = b
-        .predicted_resonances
-        .iter()
-        .map(|p| ResonanceRow {
-            n: p.n.to_string(),
-            track: String::new(),
-            speed_m_per_s: fixed(p.speed_m_per_s, 2),
-            speed_kmh: fixed(p.speed_m_per_s * 3.6, 1),
-            s1: fixed(p.s1, 4),
-            displacement_mm: String::new(),
-        })
-        .collect();
-    let observed = b
-        .observed_resonances
-        .iter()
-        .map(|o| ResonanceRow {
-            n: o.matched_n.map_or_else(|| "-".into(), |n| n.to_string()),
-            track: o.track.clone(),
-            speed_m_per_s: fixed(o.speed_m_per_s, 2),
-            speed_kmh: fixed(o.speed_m_per_s * 3.6, 1),
-            s1: fixed(o.speed_m_per_s / (2.0 * f1 * b.span_m), 4),
-            displacement_mm: fixed(o.max_midspan_displacement_m * 1e3, 3),
-        })
-        .collect();
-    let problems = b
-        .runs
-        .iter()
-        .filter(|r| r.status != "ok")
-        .map(|r| Item {
-            label: format!(
-                "{} m/s ({} km/h), track {}{}",
-                fixed(r.speed_m_per_s, 2),
-                fixed(r.speed_m_per_s * 3.6, 1),
-                r.track,
-                r.seed.map_or(String::new(), |s| format!(", seed {s}"))
-            ),
-            value: match (
-                r.status.as_str(),
-                r.contact_loss_time_s,
-                r.contact_loss_axle,
-            ) {
-                ("contact_lost", Some(t), Some(a)) => {
-                    format!("contact lost: axle {} at t = {} s", a + 1, fixed(t, 3))
-                }
-                (s, _, _) => format!("{s}: {}", r.error.clone().unwrap_or_default()),
+        .map(|(rule_id, reason, ids)| NotApplicableRow {
+            rule_id,
+            reason,
+            bridges: if ids.len() == bridges.len() && bridges.len() > 1 {
+                "all bridges".into()
+            } else {
+                ids.join(", ")
             },
         })
         .collect();
-    let mut at_proposed: Vec<VerdictRow> = b
-        .at_proposed_speed
-        .verdicts
-        .iter()
-        .map(|v| verdict_row(codes, v, String::new()))
-        .collect();
-    at_proposed.sort_by_key(|v| status_order(&v.status));
-    let mut worst_of: BTreeMap<&str, (usize, &RuleVerdict, f64)> = BTreeMap::new();
-    for sv in &b.speeds {
-        for (i, v) in sv.verdicts.iter().enumerate() {
-            match worst_of.get(v.rule_id.as_str()) {
-                Some((_, w, _)) if !worse(v, w) => {}
-                _ => {
-                    let order = worst_of.get(v.rule_id.as_str()).map_or(i, |e| e.0);
-                    worst_of.insert(&v.rule_id, (order, v, sv.speed_m_per_s));
-                }
-            }
-        }
-    }
-    let mut worst: Vec<(usize, VerdictRow)> = worst_of
-        .values()
-        .map(|(order, v, speed)| {
-            (
-                *order,
-                verdict_row(
-                    codes,
-                    v,
-                    format!(
-                        "at {} m/s ({} km/h)",
-                        fixed(*speed, 2),
-                        fixed(speed * 3.6, 1)
-                    ),
-                ),
-            )
-        })
-        .collect();
-    worst.sort_by_key(|(o, r)| (status_order(&r.status), *o));
-    // A rule not applicable anywhere in the range is listed once, with its reason; the tables
-    // keep the rules that were checked.
-    let (worst, never): (Vec<VerdictRow>, Vec<VerdictRow>) = worst
-        .into_iter()
-        .map(|(_, r)| r)
-        .partition(|r| r.status != "n/a");
-    at_proposed.retain(|v| !never.iter().any(|n| n.rule_id == v.rule_id));
-    let not_applicable = never
-        .into_iter()
-        .map(|r| Item {
-            label: r.rule_id,
-            value: r.note,
-        })
-        .collect();
-
-    let figures = figures(inp, b, &anchor)?;
-    Ok(BridgeSection {
-        anchor,
-        id: b.id.clone(),
-        verdict: b.verdict.to_uppercase(),
-        pass,
-        headline,
-        identification,
-        inputs,
-        frequencies,
-        predicted,
-        observed,
-        problems,
-        at_proposed,
-        worst,
+    let (manifest, inputs) = match &r.manifest {
+        Some(m) => (
+            vec![
+                Item::new("spancheck version", m.spancheck_version.clone()),
+                Item::new("Git revision", m.git_revision.clone()),
+                Item::new("Command", m.command.join(" ")),
+                Item::new("Date", format!("{} (from {})", m.date, m.date_source)),
+            ],
+            std::iter::once(&m.inventory)
+                .chain(&m.rule_tables)
+                .map(|f| Item::new(f.path.clone(), f.sha256.clone()))
+                .collect(),
+        ),
+        None => (Vec::new(), Vec::new()),
+    };
+    Appendix {
+        runs,
         not_applicable,
-        figures,
-    })
-}
-
-/// The governing resonance run: the observed peak with the largest midspan displacement, else
-/// the run with the largest displacement overall.
-fn governing_run(b: &BridgeResult) -> Option<&RunResult> {
-    let best = |a: &&RunResult, c: &&RunResult| {
-        a.max_midspan_displacement_m
-            .unwrap_or(f64::NEG_INFINITY)
-            .total_cmp(&c.max_midspan_displacement_m.unwrap_or(f64::NEG_INFINITY))
-    };
-    let peak = b.observed_resonances.iter().max_by(|a, c| {
-        a.max_midspan_displacement_m
-            .total_cmp(&c.max_midspan_displacement_m)
-    });
-    match peak {
-        Some(p) => b
-            .runs
-            .iter()
-            .filter(|r| r.track == p.track && r.speed_m_per_s == p.speed_m_per_s)
-            .max_by(best),
-        None => b.runs.iter().filter(|r| r.status == "ok").max_by(best),
+        manifest,
+        inputs,
     }
-}
-
-#[allow(clippy::too_many_lines)]
-fn figures(inp: &Inputs<'_>, b: &BridgeResult, anchor: &str) -> Result<Vec<Figure>> {
-    let codes = inp.codes;
-    let tracks = &inp.results.settings.tracks;
-    let speed = "train speed v (m/s)".to_string();
-    let markers = resonance_markers(b);
-    let mut figs = Vec::new();
-    let mut push = |name: &str, caption: String, chart: &Chart| {
-        figs.push(Figure {
-            caption,
-            file: format!("{anchor}-{name}.svg"),
-            svg: chart.to_svg(),
-        });
-    };
-    // Mode shapes.
-    if let Some(br) = inp.inventory.bridge(&b.id) {
-        let m = modes::bridge_modes(br, 3)?;
-        let curves = m
-            .shapes
-            .iter()
-            .zip(&m.frequencies_hz)
-            .enumerate()
-            .map(|(i, (s, f))| Curve {
-                label: format!("mode {} ({} Hz)", i + 1, fixed(*f, 2)),
-                points: m.x_m.iter().copied().zip(s.iter().copied()).collect(),
-                style: Style::Line,
-            })
-            .collect();
-        push(
-            "modes",
-            "Bending mode shapes of the bare span (normalised to a maximum of 1).".into(),
-            &Chart {
-                title: format!("{} — mode shapes", b.id),
-                x_label: "position along the span x (m)".into(),
-                y_label: "normalised deflection (-)".into(),
-                curves,
-                markers: Vec::new(),
-                log_x: false,
-                y_from_zero: false,
-            },
-        );
-    }
-    // Seed Fig. 8.
-    push(
-        "displacement",
-        "Maximum midspan displacement versus speed, one curve per track class; dotted lines: predicted resonance speeds f1·Lc/n (seed Fig. 8a).".into(),
-        &Chart {
-            title: format!("{} — maximum midspan displacement", b.id),
-            x_label: speed.clone(),
-            y_label: "max midspan displacement (mm)".into(),
-            curves: per_track(b, tracks, "max_midspan_displacement_m", 1e3),
-            markers: markers.clone(),
-            log_x: false,
-            y_from_zero: true,
-        },
-    );
-    let mut acc = per_track(b, tracks, "deck_acceleration_filtered_m_per_s2", 1.0);
-    acc.extend(limit_curves(codes, b, &[Quantity::DeckAcceleration]));
-    push(
-        "acceleration",
-        "Deck midspan acceleration (EN 1990 A2 filtered peak) versus speed, with the applied deck-acceleration limits (seed Fig. 8b).".into(),
-        &Chart {
-            title: format!("{} — deck acceleration", b.id),
-            x_label: speed.clone(),
-            y_label: "deck acceleration (m/s²)".into(),
-            curves: acc,
-            markers: markers.clone(),
-            log_x: false,
-            y_from_zero: true,
-        },
-    );
-    // Seed Fig. 9: time history and spectrum at the governing resonance speed.
-    if let Some(run) = governing_run(b) {
-        let (_, resp) = crate::assess::rerun(
-            inp.inventory,
-            codes,
-            inp.overrides,
-            &b.id,
-            &run.track,
-            run.speed_m_per_s,
-            run.seed,
-        )?;
-        let title = format!(
-            "{} at {} m/s ({} km/h), track {}",
-            b.id,
-            fixed(run.speed_m_per_s, 2),
-            fixed(run.speed_m_per_s * 3.6, 1),
-            run.track
-        );
-        let (history, spectrum) = match &resp {
-            Some(r) => {
-                let dt = r.dt_s;
-                // At most ~4,000 points per curve: every k-th sample keeps the figure small.
-                let k = (r.midspan_displacement_m.len() / 4000).max(1);
-                let h: Vec<(f64, f64)> = r
-                    .midspan_displacement_m
-                    .iter()
-                    .enumerate()
-                    .step_by(k)
-                    .map(|(i, d)| (i as f64 * dt, d * 1e3))
-                    .collect();
-                let s = amplitude_spectrum(&r.midspan_displacement_m, dt, Window::Hann)
-                    .map(|s| {
-                        s.frequency_hz
-                            .iter()
-                            .zip(&s.amplitude)
-                            .filter(|(f, _)| **f > 0.0 && **f <= 40.0)
-                            .map(|(f, a)| (*f, a * 1e3))
-                            .collect::<Vec<_>>()
-                    })
-                    .unwrap_or_default();
-                (h, s)
-            }
-            None => (Vec::new(), Vec::new()),
-        };
-        push(
-            "history",
-            format!("Midspan displacement time history at the governing resonance speed ({title}) (seed Fig. 9a)."),
-            &Chart {
-                title: format!("midspan displacement — {title}"),
-                x_label: "time t (s)".into(),
-                y_label: "midspan displacement (mm)".into(),
-                curves: vec![Curve {
-                    label: "deck midspan".into(),
-                    points: history,
-                    style: Style::Line,
-                }],
-                markers: Vec::new(),
-                log_x: false,
-                y_from_zero: false,
-            },
-        );
-        let lc = inp
-            .inventory
-            .train(&inp.results.settings.train)
-            .map(|t| t.characteristic_length_m(&inp.inventory.vehicles));
-        let mut spec_markers = vec![Marker {
-            x: b.frequencies_hz[0],
-            label: "f1".into(),
-        }];
-        if let Some(lc) = lc {
-            for n in 1..=3u32 {
-                let f = f64::from(n) * run.speed_m_per_s / lc;
-                if f <= 40.0 {
-                    spec_markers.push(Marker {
-                        x: f,
-                        label: format!("{n}·v/Lc"),
-                    });
-                }
-            }
-        }
-        push(
-            "spectrum",
-            "Amplitude spectrum (Hann window) of that time history; dotted: f1 and the dominant frequencies n·v/Lc (seed Fig. 9b).".into(),
-            &Chart {
-                title: format!("spectrum — {title}"),
-                x_label: "frequency (Hz)".into(),
-                y_label: "amplitude (mm)".into(),
-                curves: vec![Curve {
-                    label: "deck midspan".into(),
-                    points: spectrum,
-                    style: Style::Line,
-                }],
-                markers: spec_markers,
-                log_x: false,
-                y_from_zero: true,
-            },
-        );
-    }
-    // Seed Fig. 10.
-    let mut imp = per_track(b, tracks, "impact_factor", 1.0);
-    imp.extend(limit_curves(codes, b, &[Quantity::ImpactFactor]));
-    push(
-        "impact",
-        "Impact factor I = (d_dyn − d_sta)/d_sta versus speed against the applied code limits (RDSO, AASHTO, AREMA, Iranian…) (seed Fig. 10).".into(),
-        &Chart {
-            title: format!("{} — impact factor", b.id),
-            x_label: speed.clone(),
-            y_label: "impact factor I (-)".into(),
-            curves: imp,
-            markers: markers.clone(),
-            log_x: false,
-            y_from_zero: true,
-        },
-    );
-    // Seed Fig. 11: vibration levels and the FTA spectrum.
-    let mut lev = vec![
-        envelope(
-            b,
-            "iso2631_wk_level_db",
-            "ISO 2631-1 Wk level (max over tracks)",
-        ),
-        envelope(b, "gb10070_vlz_db", "GB 10070 VLz (max over tracks)"),
-    ];
-    lev.extend(limit_curves(codes, b, &[Quantity::Gb10070Vlz]));
-    let refs = zone_limits(codes, b);
-    let ref_text = if refs.is_empty() {
-        String::new()
-    } else {
-        format!(
-            " Grey dotted, for reference only (zones not declared for this bridge, not checked): {}.",
-            refs.iter().map(|c| c.label.as_str()).collect::<Vec<_>>().join(", ")
-        )
-    };
-    lev.extend(refs);
-    push(
-        "levels",
-        format!("Deck vibration level versus speed: ISO 2631-1 Wk-weighted level and GB 10070 VLz (dB re 1e-6 m/s²) against the applied GB 10070 zone limit (seed Fig. 11a).{ref_text}"),
-        &Chart {
-            title: format!("{} — vibration level", b.id),
-            x_label: speed.clone(),
-            y_label: "level (dB re 1e-6 m/s²)".into(),
-            curves: lev,
-            markers: Vec::new(),
-            log_x: false,
-            y_from_zero: false,
-        },
-    );
-    if let Some((run, bands)) = b
-        .runs
-        .iter()
-        .filter_map(|r| r.metrics.as_ref().map(|m| (r, m)))
-        .max_by(|a, c| a.1.fta_max_vdb.total_cmp(&c.1.fta_max_vdb))
-        .map(|(r, m)| (r, &m.fta_third_octave_vdb))
-    {
-        let mut curves = vec![Curve {
-            label: format!(
-                "deck, {} m/s, track {}",
-                fixed(run.speed_m_per_s, 2),
-                run.track
-            ),
-            points: bands.clone(),
-            style: Style::LineDots,
-        }];
-        curves.extend(fta_curves(codes, bands));
-        push(
-            "fta",
-            "FTA 1/3-octave RMS velocity spectrum of the deck at the speed of the highest FTA level, against the FTA detailed-analysis criterion curves (seed Fig. 11b).".into(),
-            &Chart {
-                title: format!("{} — FTA 1/3-octave velocity spectrum", b.id),
-                x_label: "1/3-octave band centre (Hz)".into(),
-                y_label: "velocity level (VdB re 1 µin/s)".into(),
-                curves,
-                markers: Vec::new(),
-                log_x: true,
-                y_from_zero: false,
-            },
-        );
-    }
-    // Seed Fig. 12.
-    let mut wz = per_track(b, tracks, "sperling_wz", 1.0);
-    wz.extend(limit_curves(codes, b, &[Quantity::SperlingWz]));
-    push(
-        "sperling",
-        "Sperling ride index Wz (worst coach, vertical) versus speed against the applied limits; comfort scale: Wz < 1 just noticeable, 2 clearly noticeable, 2.5 more pronounced but not unpleasant, 3 strong, irregular but tolerable, 3.25 very irregular, 3.5 extremely irregular, unpleasant (seed Fig. 12).".into(),
-        &Chart {
-            title: format!("{} — Sperling ride index", b.id),
-            x_label: speed,
-            y_label: "Sperling Wz (-)".into(),
-            curves: wz,
-            markers,
-            log_x: false,
-            y_from_zero: true,
-        },
-    );
-    Ok(figs)
-}
-
-/// GB 10070 zone limits that were not applied (zone not declared): constant limits drawn for
-/// reference over the swept range.
-fn zone_limits(codes: &Codes, b: &BridgeResult) -> Vec<Curve> {
-    let applied: Vec<&str> = b
-        .speeds
-        .iter()
-        .flat_map(|s| s.verdicts.iter())
-        .filter(|v| v.limit.is_some())
-        .map(|v| v.rule_id.as_str())
-        .collect();
-    let (Some(lo), Some(hi)) = (b.speeds.first(), b.speeds.last()) else {
-        return Vec::new();
-    };
-    codes
-        .rules()
-        .filter(|r| r.quantity == Quantity::Gb10070Vlz && !applied.contains(&r.id.as_str()))
-        .filter(|r| r.formula_variables().is_empty())
-        .filter_map(|r| {
-            let l = r.limit_at(&BTreeMap::new()).ok()?.bounds()[0];
-            Some(Curve {
-                label: format!("{} {} dB", r.id, sig(l)),
-                points: vec![(lo.speed_m_per_s, l), (hi.speed_m_per_s, l)],
-                style: Style::Reference,
-            })
-        })
-        .collect()
-}
-
-/// FTA detailed-analysis criterion curves at the band centres inside each rule's valid range.
-fn fta_curves(codes: &Codes, bands: &[(f64, f64)]) -> Vec<Curve> {
-    codes
-        .rules()
-        .filter(|r| r.quantity == Quantity::FtaThirdOctaveVdb)
-        .map(|r| {
-            let points = bands
-                .iter()
-                .filter(|(f, _)| {
-                    r.valid
-                        .iter()
-                        .filter(|v| v.variable == "f_hz")
-                        .all(|v| v.contains(*f))
-                })
-                .filter_map(|&(f, _)| {
-                    let inputs = BTreeMap::from([("f_hz".to_string(), f)]);
-                    Some((f, r.limit_at(&inputs).ok()?.bounds()[0]))
-                })
-                .collect();
-            Curve {
-                label: r.id.clone(),
-                points,
-                style: Style::Limit,
-            }
-        })
-        .collect()
 }

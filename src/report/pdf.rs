@@ -5,6 +5,10 @@
 //! `typst compile` runs with `--root` set to the source directory, `--ignore-system-fonts`
 //! (only the fonts embedded in typst: the output does not depend on the machine's fonts) and
 //! `--creation-timestamp` set to the assessment's date, so the PDF is reproducible too.
+//!
+//! The same sources give the whole report (summary, design basis, one chapter per bridge,
+//! appendices) and, with `--input bridge=<id>`, the PDF of one bridge (the cover and that
+//! bridge's chapter with its runs), which `--format pdf-per-bridge` writes for every bridge.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -81,23 +85,32 @@ pub fn write_sources(d: &ReportData, src_dir: &Path) -> Result<PathBuf, PdfError
     let data = src_dir.join("report-data.json");
     let json = serde_json::to_string_pretty(d).expect("report data serialises") + "\n";
     std::fs::write(&data, json).map_err(io(&data))?;
-    for b in &d.bridges {
-        for f in &b.figures {
-            let p = src_dir.join(&f.file);
-            std::fs::write(&p, &f.svg).map_err(io(&p))?;
-        }
+    for f in d.comparison.iter().chain(d.bridges.iter().flat_map(|b| &b.figures)) {
+        let p = src_dir.join(&f.file);
+        std::fs::write(&p, &f.svg).map_err(io(&p))?;
     }
     Ok(typ)
 }
 
-/// Compiles `typ` (inside `root`) to `pdf`, with the creation timestamp `epoch_s`.
+/// Compiles `typ` (inside `root`) to `pdf`, with the creation timestamp `epoch_s`: the whole
+/// report, or with `bridge` the PDF of that bridge alone.
 ///
 /// # Errors
 /// [`PdfError::Missing`] without typst, [`PdfError::Compile`] with its stderr when it fails.
-pub fn compile(typ: &Path, root: &Path, pdf: &Path, epoch_s: u64) -> Result<(), PdfError> {
+pub fn compile(
+    typ: &Path,
+    root: &Path,
+    pdf: &Path,
+    epoch_s: u64,
+    bridge: Option<&str>,
+) -> Result<(), PdfError> {
     let program = typst_program();
-    let out = Command::new(&program)
-        .arg("compile")
+    let mut cmd = Command::new(&program);
+    cmd.arg("compile");
+    if let Some(id) = bridge {
+        cmd.arg("--input").arg(format!("bridge={id}"));
+    }
+    let out = cmd
         .arg("--root")
         .arg(root)
         .arg("--ignore-system-fonts")

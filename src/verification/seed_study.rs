@@ -32,7 +32,7 @@ use crate::assess::{AssessResults, BridgeResult};
 use crate::codes::Codes;
 use crate::error::{Error, Result};
 use crate::model::Inventory;
-use crate::report::plot::{Chart, Curve, Marker, Style};
+use crate::report::plot::{Chart, Curve, Marker, MarkerKind, Style};
 use crate::signal::resonance::{axle_cancellation_factor, find_peaks};
 
 /// The first step of the documented command: the full seed study.
@@ -47,6 +47,12 @@ pub const REPORT_COMMAND: &str = "cargo run --release -- selftest --seed-study \
 pub struct PaperSpan {
     /// Span, m (Table 3).
     pub span_m: f64,
+    /// Young's modulus of the equivalent section, Pa (Table 3, item A1).
+    pub youngs_modulus_pa: f64,
+    /// Second moment of area, m⁴ (Table 3).
+    pub second_moment_m4: f64,
+    /// Mass per length, kg/m (Table 3).
+    pub mass_per_length_kg_per_m: f64,
     /// Fundamental frequency, Hz (Table 5).
     pub f1_hz: f64,
     /// Resonance speed, m/s (Table 5).
@@ -63,6 +69,9 @@ pub struct PaperSpan {
 pub const PAPER_SPANS: [PaperSpan; 3] = [
     PaperSpan {
         span_m: 19.40,
+        youngs_modulus_pa: 31.6e9,
+        second_moment_m4: 1.198,
+        mass_per_length_kg_per_m: 6498.0,
         f1_hz: 9.38,
         resonance_speed_m_per_s: 56.0,
         dominant_n4_hz: 9.33,
@@ -71,6 +80,9 @@ pub const PAPER_SPANS: [PaperSpan; 3] = [
     },
     PaperSpan {
         span_m: 25.28,
+        youngs_modulus_pa: 31.6e9,
+        second_moment_m4: 2.436,
+        mass_per_length_kg_per_m: 7492.0,
         f1_hz: 7.335,
         resonance_speed_m_per_s: 44.0,
         dominant_n4_hz: 7.33,
@@ -79,6 +91,9 @@ pub const PAPER_SPANS: [PaperSpan; 3] = [
     },
     PaperSpan {
         span_m: 31.90,
+        youngs_modulus_pa: 31.6e9,
+        second_moment_m4: 4.932,
+        mass_per_length_kg_per_m: 8843.0,
         f1_hz: 6.034,
         resonance_speed_m_per_s: 36.0,
         dominant_n4_hz: 6.0,
@@ -103,8 +118,39 @@ const SUPPRESSED: f64 = 0.15;
 /// 160 km/h in m/s: the RDSO impact formula's validity limit (seed Eq. 16) and the inventory's
 /// proposed speed.
 const RDSO_SPEED_M_PER_S: f64 = 160.0 / 3.6;
+/// The coach of the seed paper (Table 1): carbody mass, kg; coach length Lc, m (§5, the
+/// length of the dominant frequencies); bogie-centre distances L1 = L2, m; axle base, m.
+pub const PAPER_COACH: (f64, f64, f64, f64) = (46_720.0, 24.0, 7.45, 2.56);
+
+/// The seed paper's span of the same span and section: span, E, I and mass per length equal
+/// to a row of Table 3 within 0.1 % (the numbers as printed; a real span that merely has the
+/// same length is not one of the paper's).
+#[must_use]
+pub fn paper_span_of(b: &crate::model::Bridge) -> Option<&'static PaperSpan> {
+    let near = |a: f64, p: f64| (a - p).abs() <= 1e-3 * p.abs();
+    PAPER_SPANS.iter().find(|p| {
+        near(b.span_m, p.span_m)
+            && near(b.youngs_modulus_pa, p.youngs_modulus_pa)
+            && near(b.second_moment_m4, p.second_moment_m4)
+            && near(b.mass_per_length_kg_per_m, p.mass_per_length_kg_per_m)
+    })
+}
+
+/// True when a coach is the seed paper's LHB coach: carbody mass, length, bogie distances
+/// and axle base of Table 1 within 0.1 %.
+#[must_use]
+pub fn is_paper_coach(c: &crate::model::CoachParams) -> bool {
+    let near = |a: f64, p: f64| (a - p).abs() <= 1e-3 * p.abs();
+    let (m, l, lb, ab) = PAPER_COACH;
+    near(c.carbody_mass_kg, m)
+        && near(c.length_m, l)
+        && near(c.rear_bogie_distance_m, lb)
+        && near(c.front_bogie_distance_m, lb)
+        && near(c.axle_base_m, ab)
+}
+
 /// Table 6 columns: label, rule id in `codes/`, equation of the paper.
-const IMPACT_CODES: [(&str, &str, &str); 4] = [
+pub const IMPACT_CODES: [(&str, &str, &str); 4] = [
     ("RDSO", "RDSO-CDA", "Eq. 16"),
     ("AASHTO", "AASHTO-IMPACT", "Eq. 17"),
     ("Iranian", "IRAN-IMPACT-GOOD", "Eq. 18"),
@@ -343,8 +389,9 @@ fn figure(
         y_label: what.1.into(),
         curves,
         markers: markers.to_vec(),
-        log_x: false,
         y_from_zero,
+        x_kmh: true,
+        ..Chart::default()
     }
 }
 
@@ -1375,6 +1422,7 @@ pub fn generate(
             .map(|(n, v)| Marker {
                 x: v,
                 label: format!("n={n} ({:.2})", factor(n)),
+                kind: MarkerKind::Resonance,
             })
             .collect();
         let impact_limits: Vec<(String, f64)> = IMPACT_CODES

@@ -1,0 +1,968 @@
+//! The design basis: what was applied and assumed, and what the inputs hold that a signer
+//! must know.
+//!
+//! * The rule sets applied, with document, edition, number of rules and their confidence
+//!   tags; and how a verdict and the permissible speed are decided from them
+//!   ([`DesignBasis::decision`], stated from what the results record).
+//! * The sweep, the model with its assumptions and limitations (`docs/model.md`, §§ cited).
+//! * Input tables: bridges, vehicles, trains, track classes, as the inventory gives them.
+//! * **Input caveats found in the data** ([`caveats`]): each is a test on the inputs or the
+//!   results, never a sentence typed for one inventory — an implausible carbody pitch
+//!   inertia, a span of the seed paper whose f1 differs from the paper's, a single
+//!   irregularity sample, runs that lost wheel contact, a rule whose validity ends inside the
+//!   sweep, a governing rule of confidence U.
+//! * **The seed paper's Tables 5–6** for spans that are the paper's ([`seed_comparison`]):
+//!   detected by span, E, I and mass per length equal to a row of its Table 3 and the
+//!   train's coach equal to its Table 1 (within 0.1 %,
+//!   [`crate::verification::seed_study::paper_span_of`]), never by name.
+
+use serde::Serialize;
+
+use super::{fixed, opt, sig, speed_text, Inputs, Item};
+use crate::model::{TrackFoundationBasis, Vehicle};
+use crate::verification::seed_study::{
+    is_paper_coach, paper_span_of, IMPACT_CODES, PAPER_HARMONIC,
+};
+
+/// The design basis.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignBasis {
+    /// The rule sets applied.
+    pub codes: Vec<CodeRow>,
+    /// How a verdict and the permissible speed are decided, one statement each.
+    pub decision: Vec<String>,
+    /// The sweep and solver settings.
+    pub settings: Vec<Item>,
+    /// The model, one row per part.
+    pub model: Vec<Item>,
+    /// Assumptions.
+    pub assumptions: Vec<String>,
+    /// Limitations.
+    pub limitations: Vec<String>,
+    /// The bridges as entered.
+    pub bridges: Vec<BridgeRow>,
+    /// The vehicles of the assessed train.
+    pub vehicles: Vec<VehicleTable>,
+    /// The assessed train.
+    pub trains: Vec<TrainRow>,
+    /// The assessed track classes.
+    pub tracks: Vec<TrackRow>,
+    /// Input caveats found in the data.
+    pub caveats: Vec<Caveat>,
+    /// The comparison with the seed paper's Tables 5–6, for its spans.
+    pub seed_paper: Option<SeedComparison>,
+}
+
+/// One rule set applied.
+#[derive(Debug, Clone, Serialize)]
+pub struct CodeRow {
+    /// Code id (as in `--rule-sets`).
+    pub id: String,
+    /// Title.
+    pub title: String,
+    /// Document.
+    pub document: String,
+    /// Edition.
+    pub edition: String,
+    /// Its role in the verdict.
+    pub role: String,
+    /// Number of rules.
+    pub rules: String,
+    /// Rules per confidence tag, e.g. "V2 3, U 1".
+    pub confidence: String,
+}
+
+/// One bridge as entered.
+#[derive(Debug, Clone, Serialize)]
+pub struct BridgeRow {
+    /// Id.
+    pub id: String,
+    /// Line and chainage.
+    pub location: String,
+    /// Span, m.
+    pub span_m: String,
+    /// E, GPa.
+    pub e_gpa: String,
+    /// I, m⁴.
+    pub i_m4: String,
+    /// Mass per length, kg/m.
+    pub mass_kg_per_m: String,
+    /// Damping ratio, %.
+    pub damping_pct: String,
+    /// Element length, m.
+    pub element_m: String,
+    /// f1 / f2 / f3 of the bare span, Hz.
+    pub frequencies_hz: String,
+    /// Track type.
+    pub track_type: String,
+    /// Current / proposed speed, km/h.
+    pub speeds_kmh: String,
+}
+
+/// A vehicle's parameters.
+#[derive(Debug, Clone, Serialize)]
+pub struct VehicleTable {
+    /// Id and name.
+    pub title: String,
+    /// Parameters with units.
+    pub rows: Vec<Item>,
+}
+
+/// A train.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainRow {
+    /// Id.
+    pub id: String,
+    /// Name.
+    pub name: String,
+    /// Coaches, front first ("10 × LHB").
+    pub composition: String,
+    /// Axles.
+    pub axles: String,
+    /// Length over couplers, m.
+    pub length_m: String,
+    /// Total static load, kN.
+    pub load_kn: String,
+    /// Characteristic length Lc, m.
+    pub lc_m: String,
+}
+
+/// A track class.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrackRow {
+    /// Id.
+    pub id: String,
+    /// Name.
+    pub name: String,
+    /// Rail section.
+    pub rail: String,
+    /// Foundation as entered (per rail).
+    pub foundation: String,
+    /// Foundation under the modelled beam (all rails), per metre.
+    pub beam: String,
+}
+
+/// An input caveat.
+#[derive(Debug, Clone, Serialize)]
+pub struct Caveat {
+    /// Its kind, in a few words (the executive summary lists these).
+    pub topic: String,
+    /// What it concerns.
+    pub subject: String,
+    /// What the data show and what it means.
+    pub text: String,
+}
+
+/// The seed paper's Tables 5–6 against this assessment, for its spans.
+#[derive(Debug, Clone, Serialize)]
+pub struct SeedComparison {
+    /// How the paper's spans were recognised.
+    pub detection: String,
+    /// Table 5 rows.
+    pub table5: Vec<Table5Row>,
+    /// Table 6 columns: code, its equation in the paper and its rule id.
+    pub table6_codes: Vec<String>,
+    /// Table 6 rows.
+    pub table6: Vec<Table6Row>,
+    /// Notes on the comparison.
+    pub notes: Vec<String>,
+}
+
+/// One span of Table 5.
+#[derive(Debug, Clone, Serialize)]
+pub struct Table5Row {
+    /// Bridge id.
+    pub bridge: String,
+    /// Span, m.
+    pub span_m: String,
+    /// f1 here / in the paper, Hz, and the difference.
+    pub f1_hz: String,
+    /// The paper's f1, Hz.
+    pub f1_paper_hz: String,
+    /// Difference, %.
+    pub f1_diff: String,
+    /// v = f1·Lc/4 here, m/s.
+    pub v4_m_per_s: String,
+    /// The paper's resonance speed, m/s.
+    pub v4_paper_m_per_s: String,
+    /// S1 = v/(2·f1·L) at v4 here (= Lc/(8L)).
+    pub s1: String,
+    /// The paper's S1.
+    pub s1_paper: String,
+    /// The resonances the sweep observed (speed, n).
+    pub observed: String,
+}
+
+/// One span of Table 6.
+#[derive(Debug, Clone, Serialize)]
+pub struct Table6Row {
+    /// Bridge id.
+    pub bridge: String,
+    /// Span, m.
+    pub span_m: String,
+    /// Per code of [`SeedComparison::table6_codes`]: the impact factor from the rule tables at
+    /// the span, with the paper's Table 6 value in parentheses.
+    pub codes: Vec<String>,
+    /// The largest impact factor of the sweep over completed runs (speed, track).
+    pub max_sweep: String,
+}
+
+/// A carbody pitch inertia below this fraction of m·L²/12 (a uniform carbody of the same
+/// mass and length) is flagged: its radius of gyration would be under half a uniform
+/// body's. Engineering judgement (confidence U), chosen to catch unit or transcription
+/// errors, not to grade real vehicles.
+pub const PITCH_INERTIA_LOW: f64 = 0.25;
+/// Above m·L²/4 a body's mass would lie beyond its own ends (radius of gyration > L/2):
+/// impossible, flagged (elementary mechanics).
+pub const PITCH_INERTIA_HIGH: f64 = 3.0;
+
+pub(crate) fn design_basis(inp: &Inputs<'_>) -> DesignBasis {
+    DesignBasis {
+        codes: codes(inp),
+        decision: decision(inp),
+        settings: settings(inp),
+        model: model(inp),
+        assumptions: ASSUMPTIONS.iter().map(|s| (*s).to_string()).collect(),
+        limitations: LIMITATIONS.iter().map(|s| (*s).to_string()).collect(),
+        bridges: bridge_rows(inp),
+        vehicles: vehicles(inp),
+        trains: trains(inp),
+        tracks: tracks(inp),
+        caveats: caveats(inp),
+        seed_paper: seed_comparison(inp),
+    }
+}
+
+fn codes(inp: &Inputs<'_>) -> Vec<CodeRow> {
+    let applied = &inp.results.settings.rule_sets;
+    inp.codes
+        .sets
+        .iter()
+        .filter(|s| applied.contains(&s.code.id))
+        .map(|s| {
+            let count = |tag: &str| s.rules.iter().filter(|r| r.confidence.tag() == tag).count();
+            CodeRow {
+                id: s.code.id.clone(),
+                title: s.code.title.clone(),
+                document: s.code.document.clone(),
+                edition: s.code.edition.clone(),
+                role: "governs".into(),
+                rules: s.rules.len().to_string(),
+                confidence: ["V2", "V1", "U"]
+                    .iter()
+                    .filter(|t| count(t) > 0)
+                    .map(|t| format!("{t} {}", count(t)))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            }
+        })
+        .collect()
+}
+
+/// How these results decide (the rules of `src/assess.rs`, schema 2 of `results.json`).
+fn decision(inp: &Inputs<'_>) -> Vec<String> {
+    let s = &inp.results.settings;
+    let over = if s.seeds.len() > 1 {
+        "track classes and irregularity seeds"
+    } else {
+        "track classes"
+    };
+    vec![
+        format!(
+            "At every swept speed each response quantity is enveloped over the {over} (the \
+             maximum; for wheel contact the minimum force), and every applicable rule of every \
+             rule set listed above is checked against it. Every listed rule set governs: \
+             these results do not separate governing from informative rule sets, nor safety \
+             limits from comfort, environmental or screening criteria, which all fail a bridge \
+             alike."
+        ),
+        "Two built-in checks apply at every speed: every run completes (SPANCHECK-RUN) and \
+         every wheel keeps contact with the rail (SPANCHECK-CONTACT)."
+            .into(),
+        "A rule whose validity range excludes a speed, or whose site condition the bridge does \
+         not declare, does not apply there: it is neither a pass nor a failure, and the \
+         other rules decide that speed."
+            .into(),
+        "Maximum permissible speed: the highest swept speed up to which every applicable check \
+         passes at every swept speed. It is a point of the speed grid; the limit lies between \
+         it and the next swept speed. The governing rule is the failing check with the \
+         largest utilisation at the first failing speed."
+            .into(),
+        "A bridge passes when every check passes at every swept speed up to its proposed \
+         speed. No speed margin is applied above the proposed speed."
+            .into(),
+    ]
+}
+
+fn settings(inp: &Inputs<'_>) -> Vec<Item> {
+    let s = &inp.results.settings;
+    let mut v = vec![
+        Item::new(
+            "Speed grid",
+            format!(
+                "{}–{} m/s in steps of {} m/s ({}–{} km/h){}; plus each bridge's proposed speed",
+                sig(s.speed_min_m_per_s),
+                sig(s.speed_max_m_per_s),
+                sig(s.speed_step_m_per_s),
+                fixed(s.speed_min_m_per_s * 3.6, 1),
+                fixed(s.speed_max_m_per_s * 3.6, 1),
+                if s.resonance_refinement {
+                    ", refined in 1 % steps over ±3 % around each predicted resonance speed"
+                } else {
+                    ""
+                }
+            ),
+        ),
+        Item::new("Track classes", s.tracks.join(", ")),
+        Item::new("Train", s.train.clone()),
+        Item::new("Vehicle model", s.model.clone()),
+        Item::new(
+            "Irregularity",
+            match s.irregularity_class {
+                Some(c) => format!(
+                    "FRA class {c}, {} sample{} (seed{} {})",
+                    s.seeds.len(),
+                    if s.seeds.len() == 1 { "" } else { "s" },
+                    if s.seeds.len() == 1 { "" } else { "s" },
+                    s.seeds
+                        .iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                None => "none (smooth rail)".into(),
+            },
+        ),
+        Item::new(
+            "Statistic over irregularity samples",
+            if s.irregularity_class.is_some() && s.seeds.len() > 1 {
+                "the maximum over the samples"
+            } else {
+                "none (one sample)"
+            },
+        ),
+        Item::new("Speed margin", "none: the proposed speed itself"),
+        Item::new("Rule sets", s.rule_sets.join(", ")),
+        Item::new(
+            "Time integration",
+            format!(
+                "Newmark β = {}, γ = {}, Δt = {} s",
+                sig(s.newmark_beta),
+                sig(s.newmark_gamma),
+                sig(s.dt_s)
+            ),
+        ),
+        Item::new("Approach length", format!("{} m each side", sig(s.approach_length_m))),
+    ];
+    v.retain(|i| !i.value.is_empty());
+    v
+}
+
+fn model(inp: &Inputs<'_>) -> Vec<Item> {
+    let s = &inp.results.settings;
+    let vehicle = match s.model.as_str() {
+        "coach" => "each coach a rigid 10-DOF body system: carbody and two bogies in bounce and \
+                    pitch, four wheelsets, on primary and secondary spring–dashpots (§4)",
+        "sprung-mass" => "per axle a sprung mass on the primary suspension above a wheelset \
+                          (§4.3)",
+        _ => "constant axle loads moving over the structure, no vehicle dynamics (§4.3)",
+    };
+    let track = if s.tracks.iter().all(|t| t == "none") {
+        "none: the axles run on the deck".to_string()
+    } else {
+        format!(
+            "both rails as one beam on a viscoelastic Winkler foundation over approach – span – \
+             approach ({} m each side, stiffened over the last 10 m towards rigid ground); the \
+             foundation is massless (§6)",
+            sig(s.approach_length_m)
+        )
+    };
+    vec![
+        Item::new(
+            "Structure",
+            "each span an Euler–Bernoulli beam of cubic Hermite finite elements (consistent \
+             mass), simply supported on rigid supports, Rayleigh damping fitted at modes 1 and \
+             2 of the bare span (docs/model.md §2)",
+        ),
+        Item::new("Vehicles", vehicle),
+        Item::new("Track", track),
+        Item::new(
+            "Wheel–rail contact",
+            "linearised Hertzian spring per wheelset, bilateral: a loss of contact is detected \
+             and reported, not modelled (§5)",
+        ),
+        Item::new(
+            "Irregularity",
+            match s.irregularity_class {
+                Some(c) => format!(
+                    "FRA class {c} vertical profile synthesised by spectral representation, \
+                     wavelengths 1–80 m, the PSD read as one-sided; one profile per seed (§7)"
+                ),
+                None => "smooth rail".into(),
+            },
+        ),
+        Item::new(
+            "Solution",
+            format!(
+                "direct coupling of structure and vehicles in one linear system per step, \
+                 Newmark-β with Δt = {} s (§8)",
+                sig(s.dt_s)
+            ),
+        ),
+        Item::new(
+            "Response quantities",
+            "impact factor against the exact static deflection of the same train on the same \
+             structure (§9); deck acceleration, vibration levels and ride indices from the \
+             midspan and carbody histories of the whole run (§10)",
+        ),
+    ]
+}
+
+/// The model's standing assumptions (`docs/model.md` §1, §13).
+const ASSUMPTIONS: [&str; 6] = [
+    "Two-dimensional, vertical plane: no lateral, roll or torsional response; one track over \
+     one simply supported span, no continuity or skew.",
+    "Constant train speed: no braking or acceleration.",
+    "Rigid carbodies; linear suspensions.",
+    "Linear, bilateral wheel–rail contact: results after a wheel loses contact are not \
+     physical; such runs are marked wherever they appear.",
+    "Deck responses are taken at midspan.",
+    "Environmental criteria (GB 10070, FTA, ISO 2631-1) are applied to the deck's own \
+     vibration, a conservative stand-in for a receptor: no transmission path is modelled.",
+];
+
+/// Known limitations (`docs/model.md` §13).
+const LIMITATIONS: [&str; 5] = [
+    "Each irregularity seed is one random profile; with few seeds a result can depend on the \
+     realisation more than on the bridge (docs/sensitivity.md).",
+    "Every metric is taken over the whole run (approach, crossing, free-vibration tail): \
+     RMS-based values (ISO 2631 a_w, GB 10070 VLz, Sperling Wz) depend on the modelled length.",
+    "Frequencies and damping are those of the bare span; the rails' mass lowers the loaded f1 \
+     by about 1 %.",
+    "Rule tables are not complete: FTA criterion curves below 4 Hz, and the EN 1990 deflection, \
+     twist and lateral limits, are not encoded.",
+    "The deck acceleration is taken at midspan, where mode 2 has a node.",
+];
+
+fn bridge_rows(inp: &Inputs<'_>) -> Vec<BridgeRow> {
+    inp.results
+        .bridges
+        .iter()
+        .map(|b| {
+            let br = inp.inventory.bridge(&b.id);
+            let f = |g: &dyn Fn(&crate::model::Bridge) -> String| br.map_or_else(|| "-".into(), g);
+            BridgeRow {
+                id: b.id.clone(),
+                location: match (&b.line, b.chainage_km) {
+                    (Some(l), Some(c)) => format!("{l}, km {}", fixed(c, 3)),
+                    (Some(l), None) => l.clone(),
+                    (None, Some(c)) => format!("km {}", fixed(c, 3)),
+                    (None, None) => String::new(),
+                },
+                span_m: fixed(b.span_m, 2),
+                e_gpa: f(&|x| sig(x.youngs_modulus_pa / 1e9)),
+                i_m4: f(&|x| sig(x.second_moment_m4)),
+                mass_kg_per_m: f(&|x| sig(x.mass_per_length_kg_per_m)),
+                damping_pct: f(&|x| sig(x.damping_ratio * 100.0)),
+                element_m: f(&|x| sig(x.element_length_m)),
+                frequencies_hz: b
+                    .frequencies_hz
+                    .iter()
+                    .map(|x| fixed(*x, 2))
+                    .collect::<Vec<_>>()
+                    .join(" / "),
+                track_type: f(&|x| x.site.track_type.clone()),
+                speeds_kmh: format!(
+                    "{} / {}",
+                    opt(b.current_speed_kmh, |v| fixed(v, 0)),
+                    fixed(b.proposed_speed_kmh, 0)
+                ),
+            }
+        })
+        .collect()
+}
+
+/// The vehicles of the assessed train, in inventory order.
+fn train_vehicles<'a>(inp: &Inputs<'a>) -> Vec<&'a Vehicle> {
+    let inv = inp.inventory;
+    let Some(t) = inv.train(&inp.results.settings.train) else {
+        return Vec::new();
+    };
+    inv.vehicles
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| t.coaches.iter().any(|c| c.vehicle == *i))
+        .map(|(_, v)| v)
+        .collect()
+}
+
+fn vehicles(inp: &Inputs<'_>) -> Vec<VehicleTable> {
+    train_vehicles(inp)
+        .into_iter()
+        .map(|v| {
+            let c = &v.coach;
+            let it = Item::new;
+            VehicleTable {
+                title: match &v.name {
+                    Some(n) => format!("{} — {n}", v.id),
+                    None => v.id.clone(),
+                },
+                rows: vec![
+                    it("Length over couplers (m)", sig(c.length_m)),
+                    it("Carbody mass (kg)", sig(c.carbody_mass_kg)),
+                    it("Carbody pitch inertia (kg·m²)", sig(c.carbody_pitch_inertia_kg_m2)),
+                    it("Bogie mass (kg)", sig(c.bogie_mass_kg)),
+                    it("Bogie pitch inertia (kg·m²)", sig(c.bogie_pitch_inertia_kg_m2)),
+                    it("Wheelset mass (kg)", sig(c.wheelset_mass_kg)),
+                    it(
+                        "Primary suspension, per wheelset (N/m; N·s/m)",
+                        format!(
+                            "{:.4e}; {}",
+                            c.primary_stiffness_n_per_m,
+                            sig(c.primary_damping_n_s_per_m)
+                        ),
+                    ),
+                    it(
+                        "Secondary suspension, per bogie (N/m; N·s/m)",
+                        format!(
+                            "{:.4e}; {}",
+                            c.secondary_stiffness_n_per_m,
+                            sig(c.secondary_damping_n_s_per_m)
+                        ),
+                    ),
+                    it(
+                        "Bogie centres from the carbody centre, rear / front (m)",
+                        format!(
+                            "{} / {}",
+                            sig(c.rear_bogie_distance_m),
+                            sig(c.front_bogie_distance_m)
+                        ),
+                    ),
+                    it("Axle base (m)", sig(c.axle_base_m)),
+                    it("Wheel radius (m)", sig(c.wheel_radius_m)),
+                    it(
+                        "Contact stiffness per wheelset (N/m)",
+                        format!("{:.4e}", c.contact_stiffness_n_per_m),
+                    ),
+                    it("Static axle loads (kN)", {
+                        let mut loads: Vec<String> =
+                            c.axles().iter().map(|a| fixed(a.1 / 1e3, 2)).collect();
+                        loads.dedup();
+                        loads.join(" / ")
+                    }),
+                ],
+            }
+        })
+        .collect()
+}
+
+fn trains(inp: &Inputs<'_>) -> Vec<TrainRow> {
+    let inv = inp.inventory;
+    let Some(t) = inv.train(&inp.results.settings.train) else {
+        return Vec::new();
+    };
+    let layout = t.layout(&inv.vehicles);
+    vec![TrainRow {
+        id: t.id.clone(),
+        name: t.name.clone().unwrap_or_default(),
+        composition: t
+            .coaches
+            .iter()
+            .map(|c| format!("{} × {}", c.count, inv.vehicles[c.vehicle].id))
+            .collect::<Vec<_>>()
+            .join(" + "),
+        axles: layout.axles.len().to_string(),
+        length_m: fixed(layout.length_m, 2),
+        load_kn: fixed(layout.axles.iter().map(|a| a.load_n).sum::<f64>() / 1e3, 1),
+        lc_m: sig(t.characteristic_length_m(&inv.vehicles)),
+    }]
+}
+
+fn tracks(inp: &Inputs<'_>) -> Vec<TrackRow> {
+    inp.results
+        .settings
+        .tracks
+        .iter()
+        .filter_map(|id| inp.inventory.track(id))
+        .map(|t| {
+            let (k, c) = t.beam_foundation();
+            TrackRow {
+                id: t.id.clone(),
+                name: t.name.clone().unwrap_or_default(),
+                rail: format!(
+                    "{} × (E {} GPa, I {} m⁴, {} kg/m)",
+                    t.rails,
+                    sig(t.rail_youngs_modulus_pa / 1e9),
+                    sig(t.rail_second_moment_m4),
+                    sig(t.rail_mass_per_length_kg_per_m)
+                ),
+                foundation: match t.basis {
+                    TrackFoundationBasis::PerSupport {
+                        stiffness_n_per_m,
+                        damping_n_s_per_m,
+                        spacing_m,
+                    } => format!(
+                        "per support: {} N/m, {} N·s/m, every {} m",
+                        sig(stiffness_n_per_m),
+                        sig(damping_n_s_per_m),
+                        sig(spacing_m)
+                    ),
+                    TrackFoundationBasis::PerMetre {
+                        stiffness_n_per_m2,
+                        damping_n_s_per_m2,
+                    } => format!(
+                        "per metre: {} N/m², {} N·s/m²",
+                        sig(stiffness_n_per_m2),
+                        sig(damping_n_s_per_m2)
+                    ),
+                },
+                beam: format!("{} N/m², {} N·s/m²", sig(k), sig(c)),
+            }
+        })
+        .collect()
+}
+
+/// Input caveats: tests on the inputs and the results (see the module doc).
+#[allow(clippy::too_many_lines)]
+pub(crate) fn caveats(inp: &Inputs<'_>) -> Vec<Caveat> {
+    let r = inp.results;
+    let s = &r.settings;
+    let mut out = Vec::new();
+    // Carbody pitch inertia against a uniform carbody of the same mass and length.
+    if s.model == "coach" {
+        for v in train_vehicles(inp) {
+            let c = &v.coach;
+            let uniform = c.carbody_mass_kg * c.length_m * c.length_m / 12.0;
+            let ratio = c.carbody_pitch_inertia_kg_m2 / uniform;
+            if !(PITCH_INERTIA_LOW..=PITCH_INERTIA_HIGH).contains(&ratio) {
+                // Pitch frequency on the secondary suspension: k_s per bogie at ±L1, ±L2.
+                let k = c.secondary_stiffness_n_per_m
+                    * (c.rear_bogie_distance_m.powi(2) + c.front_bogie_distance_m.powi(2));
+                let f = (k / c.carbody_pitch_inertia_kg_m2).sqrt() / std::f64::consts::TAU;
+                let f_uniform = (k / uniform).sqrt() / std::f64::consts::TAU;
+                out.push(Caveat {
+                    topic: "carbody pitch inertia".into(),
+                    subject: format!("Vehicle {}: carbody pitch inertia", v.id),
+                    text: format!(
+                        "{} kg·m² is {} × m·L²/12 = {} kg·m² of a uniform carbody of its mass \
+                         and length ({} kg, {} m){}. It puts the carbody pitch mode on the \
+                         secondary suspension at {} Hz ({} Hz with m·L²/12), which changes the \
+                         carbody accelerations above the bogies; Sperling Wz is taken at the \
+                         carbody centre, where pitch does not enter directly (docs/model.md §4.2). \
+                         Flagged outside {}–{} × m·L²/12 (the lower bound is judgement, U).",
+                        sig(c.carbody_pitch_inertia_kg_m2),
+                        sig(ratio),
+                        sig(uniform),
+                        sig(c.carbody_mass_kg),
+                        sig(c.length_m),
+                        if ratio < 1.0 {
+                            format!(", i.e. about {} times lower", fixed(1.0 / ratio, 0))
+                        } else {
+                            String::new()
+                        },
+                        fixed(f, 2),
+                        fixed(f_uniform, 2),
+                        PITCH_INERTIA_LOW,
+                        PITCH_INERTIA_HIGH
+                    ),
+                });
+            }
+        }
+    }
+    // Spans of the seed paper: f1 against its Table 5.
+    let gaps: Vec<String> = r
+        .bridges
+        .iter()
+        .filter_map(|b| {
+            let p = inp.inventory.bridge(&b.id).and_then(paper_span_of)?;
+            let f1 = b.frequencies_hz[0];
+            Some(format!(
+                "{} {} Hz against {} Hz ({})",
+                b.id,
+                fixed(f1, 3),
+                sig(p.f1_hz),
+                pct_text(f1 / p.f1_hz - 1.0, "above", "below")
+            ))
+        })
+        .collect();
+    if !gaps.is_empty() {
+        out.push(Caveat {
+            topic: "natural frequencies against the seed paper".into(),
+            subject: "Natural frequency of the seed paper's spans".into(),
+            text: format!(
+                "With the sections as entered (the seed paper's Table 3 as printed), f1 differs \
+                 from the paper's Table 5: {}. The paper does not say which of mass or stiffness \
+                 it changed; resonance speeds f1·Lc/n differ from the paper's by the same ratio \
+                 (docs/model.md §3).",
+                gaps.join("; ")
+            ),
+        });
+    }
+    // Irregularity samples.
+    if s.irregularity_class.is_some() && s.seeds.len() == 1 {
+        out.push(Caveat {
+            topic: "a single irregularity sample".into(),
+            subject: "Irregularity".into(),
+            text: format!(
+                "Every speed and track class was run with one irregularity sample (seed {}): \
+                 each value is that of one random realisation and no band over samples is \
+                 available; quantities sensitive to the profile (deck acceleration, ride \
+                 indices, wheel contact) can change with another sample.",
+                s.seeds[0]
+            ),
+        });
+    }
+    // Runs that did not complete normally.
+    let total: usize = r.bridges.iter().map(|b| b.runs.len()).sum();
+    let lost: Vec<(&str, usize)> = r
+        .bridges
+        .iter()
+        .map(|b| {
+            (
+                b.id.as_str(),
+                b.runs.iter().filter(|x| x.status == "contact_lost").count(),
+            )
+        })
+        .filter(|(_, n)| *n > 0)
+        .collect();
+    if !lost.is_empty() {
+        let n: usize = lost.iter().map(|x| x.1).sum();
+        out.push(Caveat {
+            topic: "runs that lost wheel contact".into(),
+            subject: "Wheel contact".into(),
+            text: format!(
+                "{n} of {total} runs lost wheel contact ({}). The contact model is linear and \
+                 bilateral: after a loss the results are not physical. These runs fail \
+                 SPANCHECK-CONTACT, give no point in the figures (× marks) and are listed in \
+                 Appendix A.",
+                lost.iter()
+                    .take(12)
+                    .map(|(id, k)| format!("{id}: {k}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+                    + if lost.len() > 12 { ", …" } else { "" }
+            ),
+        });
+    }
+    let diverged: usize = r
+        .bridges
+        .iter()
+        .map(|b| {
+            b.runs
+                .iter()
+                .filter(|x| x.status == "diverged" || x.status == "failed")
+                .count()
+        })
+        .sum();
+    if diverged > 0 {
+        out.push(Caveat {
+            topic: "runs that failed".into(),
+            subject: "Runs that failed".into(),
+            text: format!(
+                "{diverged} of {total} runs diverged or failed; they fail SPANCHECK-RUN and are \
+                 listed in Appendix A."
+            ),
+        });
+    }
+    // Rules whose speed validity ends inside the sweep.
+    let vmax = s.speed_max_m_per_s * 3.6;
+    let mut ends: Vec<String> = Vec::new();
+    for rule in inp
+        .codes
+        .sets
+        .iter()
+        .filter(|x| s.rule_sets.contains(&x.code.id))
+        .flat_map(|x| x.rules.iter())
+    {
+        for v in rule.valid.iter().filter(|v| v.variable == "v_kmh") {
+            if let Some(hi) = v.max.filter(|hi| *hi < vmax) {
+                ends.push(format!("{} (up to {} km/h)", rule.id, sig(hi)));
+            }
+        }
+    }
+    if !ends.is_empty() {
+        out.push(Caveat {
+            topic: "rules whose validity ends inside the sweep".into(),
+            subject: "Rule validity".into(),
+            text: format!(
+                "Above the end of its validity range a rule does not apply, and the speeds \
+                 there are decided by the other rules; it is not a pass. Within the swept range \
+                 (to {} km/h) this concerns: {}.",
+                fixed(vmax, 1),
+                ends.join(", ")
+            ),
+        });
+    }
+    // Governing rules of confidence U.
+    let mut weak: Vec<(String, Vec<String>)> = Vec::new();
+    for b in &r.bridges {
+        let Some(g) = b.governing_rule.as_deref() else {
+            continue;
+        };
+        if inp
+            .codes
+            .rule(g)
+            .is_some_and(|x| x.confidence.tag() == "U")
+        {
+            match weak.iter_mut().find(|w| w.0 == g) {
+                Some(w) => w.1.push(b.id.clone()),
+                None => weak.push((g.to_string(), vec![b.id.clone()])),
+            }
+        }
+    }
+    for (rule, ids) in weak {
+        out.push(Caveat {
+            topic: "governing rules of confidence U".into(),
+            subject: format!("Governing rule {rule}"),
+            text: format!(
+                "It sets the permissible speed of {} and its source is tagged U (recollection, \
+                 not found in a searchable source): check it against the document before \
+                 relying on the verdict.",
+                ids.join(", ")
+            ),
+        });
+    }
+    // A proposed speed outside the sweep.
+    for b in &r.bridges {
+        let v = b.proposed_speed_kmh / 3.6;
+        if v > s.speed_max_m_per_s || v < s.speed_min_m_per_s {
+            out.push(Caveat {
+                topic: "proposed speeds outside the sweep".into(),
+                subject: format!("Bridge {}: proposed speed", b.id),
+                text: format!(
+                    "The proposed {} km/h lies outside the swept range {}–{} km/h.",
+                    fixed(b.proposed_speed_kmh, 1),
+                    fixed(s.speed_min_m_per_s * 3.6, 1),
+                    fixed(s.speed_max_m_per_s * 3.6, 1)
+                ),
+            });
+        }
+    }
+    out
+}
+
+/// "7.4 % above" / "3.1 % below".
+fn pct_text(x: f64, up: &str, down: &str) -> String {
+    format!(
+        "{} % {}",
+        fixed(100.0 * x.abs(), 1),
+        if x >= 0.0 { up } else { down }
+    )
+}
+
+/// The seed paper's Tables 5–6 for its spans (see the module doc).
+fn seed_comparison(inp: &Inputs<'_>) -> Option<SeedComparison> {
+    let r = inp.results;
+    let inv = inp.inventory;
+    let train = inv.train(&r.settings.train)?;
+    let coach = &inv.vehicles[train.coaches.first()?.vehicle].coach;
+    if !is_paper_coach(coach) {
+        return None;
+    }
+    let lc = train.characteristic_length_m(&inv.vehicles);
+    let mut table5 = Vec::new();
+    let mut table6 = Vec::new();
+    for b in &r.bridges {
+        let Some(p) = inv.bridge(&b.id).and_then(paper_span_of) else {
+            continue;
+        };
+        let f1 = b.frequencies_hz[0];
+        let v4 = f1 * lc / f64::from(PAPER_HARMONIC);
+        let mut obs: Vec<(u64, Option<u32>, f64)> = b
+            .observed_resonances
+            .iter()
+            .map(|o| (o.speed_m_per_s.to_bits(), o.matched_n, o.speed_m_per_s))
+            .collect();
+        obs.sort_by(|a, c| a.2.total_cmp(&c.2));
+        obs.dedup_by_key(|o| o.0);
+        table5.push(Table5Row {
+            bridge: b.id.clone(),
+            span_m: fixed(b.span_m, 2),
+            f1_hz: fixed(f1, 3),
+            f1_paper_hz: sig(p.f1_hz),
+            f1_diff: format!("{:+.1} %", 100.0 * (f1 / p.f1_hz - 1.0)),
+            v4_m_per_s: fixed(v4, 1),
+            v4_paper_m_per_s: sig(p.resonance_speed_m_per_s),
+            s1: fixed(v4 / (2.0 * f1 * b.span_m), 3),
+            s1_paper: sig(p.s1),
+            observed: if obs.is_empty() {
+                "none".into()
+            } else {
+                obs.iter()
+                    .map(|(_, n, v)| {
+                        format!(
+                            "{} ({})",
+                            fixed(*v, 1),
+                            n.map_or_else(|| "-".into(), |n| format!("n={n}"))
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+        });
+        // The largest impact factor over the completed runs (a run that lost wheel contact
+        // gives no number, issue 23).
+        let max = b
+            .runs
+            .iter()
+            .filter(|x| x.status == "ok")
+            .filter_map(|x| x.impact_factor.map(|i| (i, x)))
+            .max_by(|a, c| a.0.total_cmp(&c.0))
+            .map_or_else(
+                || "-".into(),
+                |(i, x)| format!("{} at {}, {}", sig(i), speed_text(x.speed_m_per_s), x.track),
+            );
+        let codes = IMPACT_CODES
+            .iter()
+            .enumerate()
+            .map(|(k, (_, rule, _))| {
+                let ours = inp.codes.rule(rule).and_then(|x| {
+                    let inputs =
+                        std::collections::BTreeMap::from([("L_m".to_string(), b.span_m)]);
+                    x.limit_at(&inputs)
+                        .ok()
+                        .and_then(|l| l.bounds().first().copied())
+                });
+                format!("{} ({})", opt(ours, |x| fixed(x, 3)), fixed(p.impact[k], 2))
+            })
+            .collect();
+        table6.push(Table6Row {
+            bridge: b.id.clone(),
+            span_m: fixed(b.span_m, 2),
+            codes,
+            max_sweep: max,
+        });
+    }
+    if table5.is_empty() {
+        return None;
+    }
+    Some(SeedComparison {
+        detection: format!(
+            "These spans are the seed paper's: span, E, I and mass per length equal a row of its \
+             Table 3 and the train's coach equals its Table 1 (carbody mass, length, bogie \
+             distances and axle base), each within 0.1 %. Captions citing the paper's figures \
+             (\"seed Fig. n\") refer to the same paper. {} of {} bridges are the paper's.",
+            table5.len(),
+            r.bridges.len()
+        ),
+        table5,
+        table6_codes: IMPACT_CODES
+            .iter()
+            .map(|(label, rule, eq)| format!("{label} ({eq}; {rule})"))
+            .collect(),
+        table6,
+        notes: vec![
+            format!(
+                "Table 5: the paper's resonance is at n = {PAPER_HARMONIC} (v = f1·Lc/4, \
+                 Lc = {} m); ours is computed the same way from our f1. The sweep's observed \
+                 peaks are listed with their harmonic.",
+                sig(lc)
+            ),
+            "Table 6: each code's impact factor as the rule tables give it at the span, the \
+             paper's value in parentheses; the paper's Iranian column is not reproducible by the \
+             printed Eq. 18 (docs/model.md §11). The last column is the largest impact factor of \
+             this sweep over the runs that completed normally."
+                .into(),
+        ],
+    })
+}
