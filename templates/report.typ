@@ -43,6 +43,8 @@
 #show heading.where(level: 2): set text(12pt)
 #show heading.where(level: 2): set block(above: 1.1em, below: 0.6em)
 #show heading.where(level: 3): set text(10.5pt)
+// Bookmarks for the parts and chapters and their sections, not for every table heading.
+#show heading.where(level: 3): set heading(bookmarked: false)
 #set table(stroke: (x, y) => (bottom: 0.4pt + line-col), inset: (x: 4pt, y: 3pt))
 #show table: set text(8.5pt)
 // A row never splits across pages (the header row repeats on the next page instead).
@@ -82,15 +84,15 @@
     if r.status == "contact_lost" [contact lost, #r.detail] else [#r.status: #r.detail])).flatten()
 )
 
-#let cover(findings) = {
+#let cover(findings, ok, what) = {
   v(1.2cm)
   text(22pt, weight: "bold", d.cover.title)
   v(0.4cm)
-  text(11pt, fill: muted, d.cover.subtitle)
+  text(11pt, fill: muted, what)
   if d.cover.description != none { v(0.3cm); d.cover.description }
   v(0.6cm)
   block(
-    stroke: 1.5pt + (if d.bridges_failed == 0 { pass-col } else { fail-col }), radius: 4pt,
+    stroke: 1.5pt + (if ok { pass-col } else { fail-col }), radius: 4pt,
     inset: 8pt, width: 100%,
     [*Key findings* #for k in findings [ - #k ]],
   )
@@ -194,7 +196,7 @@
 #if only != none {
   // One bridge: the cover, its chapter and its runs.
   let b = d.bridges.find(x => x.id == only)
-  cover((b.verdict + ". " + b.headline,))
+  cover((b.verdict + ". " + b.headline,), b.pass, "Bridge chapter: " + b.title + ". " + d.cover.subtitle + ".")
   chapter(b)
   if b.runs.len() > 0 [
     #pagebreak(weak: true)
@@ -206,7 +208,7 @@
     #manifest()
   ]
 } else [
-  #cover(d.key_findings)
+  #cover(d.key_findings, d.bridges_failed == 0, d.cover.subtitle)
   #pagebreak()
   #outline(title: [Contents], depth: 2)
   #pagebreak()

@@ -192,11 +192,13 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
             continue;
         };
         out.push(format!(
-            "{}{}: permissible {} against the proposed {} km/h, governed by {}",
+            "{}{}: {} against the proposed {} km/h, governed by {}",
             if failed == 0 { "Smallest margin, " } else { "" },
             b.id,
-            b.permissible_speed_kmh
-                .map_or_else(|| "none".to_string(), |p| format!("{} km/h", fixed(p, 1))),
+            b.permissible_speed_kmh.map_or_else(
+                || "no swept speed passes".to_string(),
+                |p| format!("permissible {} km/h", fixed(p, 1))
+            ),
             fixed(b.proposed_speed_kmh, 1),
             g.sentence
         ));

@@ -1,22 +1,30 @@
-//! Reports (issue 7): golden report data and HTML for a small inventory, the PDF's pages and
-//! text, escaping of hostile strings in both formats, byte-reproducibility, the missing-typst
-//! message, sign-off input, and `spancheck verify`.
+//! Reports (issues 7 and 26): golden report data and HTML for a small inventory, the report
+//! read as a reader would — the HTML in headless Chromium, the PDF through poppler — the
+//! figures' print size, dash arrays and file size, the `[report]` cover block, escaping of
+//! hostile strings in both formats, byte-reproducibility, the missing-typst message, sign-off
+//! input, and `spancheck verify`.
 //!
 //! Golden files live in `tests/golden/`; volatile fields (git revision) are masked and the SVG
-//! figures are replaced by a placeholder in the HTML golden (they are checked for count and
-//! well-formedness instead). Regenerate after an intended change with
+//! figures are replaced by a placeholder in the HTML goldens (they are checked for count,
+//! print size and structure instead). Regenerate after an intended change with
 //! `SPANCHECK_BLESS=1 cargo test --release --test it report::` and review the diff.
 //!
-//! The PDF tests need the `typst` CLI and `pdftotext`/`pdfinfo` (poppler-utils); `.ci/run`
-//! installs them. They fail — never skip — when either is missing.
+//! The PDF tests need the `typst` CLI and `pdftotext`/`pdfinfo`/`pdftohtml` (poppler-utils),
+//! the browser tests Chromium (`/usr/bin/chromium` or `SPANCHECK_CHROMIUM`); `.ci/install-tools`
+//! installs them. They fail — never skip — when one is missing.
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use crate::common::{repo, spancheck, spancheck_env};
 
 const FIXTURE: &str = "tests/fixtures/inventories/report.toml";
 const NASTY: &str =
     r#"Girder <script>alert("x")</script> & 'q' #set text(red) *b* $x^2$ [l](u) @r"#;
+/// The printed width of A4 in PDF points, and its height (ISO 216: 210 × 297 mm).
+const A4_PT: (f64, f64) = (595.28, 841.89);
+/// Largest HTML page of one bridge, bytes (issue 26's budget: 150 KB on the seed study).
+const BRIDGE_PAGE_BUDGET: usize = 150 * 1024;
 
 fn tmp(name: &str) -> PathBuf {
     tempfile::Builder::new()
@@ -49,17 +57,24 @@ fn mask(s: &str) -> String {
     s.replace(spancheck::manifest::GIT_REVISION, "<git-revision>")
 }
 
-/// Replaces every inline `<svg …</svg>` by `<svg/>`.
-fn strip_svg(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
+/// The inline SVGs of a page.
+fn svgs(s: &str) -> Vec<&str> {
+    let mut out = Vec::new();
     let mut rest = s;
     while let Some(a) = rest.find("<svg") {
-        out.push_str(&rest[..a]);
         let b = rest[a..].find("</svg>").expect("closed svg") + a + "</svg>".len();
-        out.push_str("<svg/>");
+        out.push(&rest[a..b]);
         rest = &rest[b..];
     }
-    out.push_str(rest);
+    out
+}
+
+/// Replaces every inline `<svg …</svg>` by `<svg/>`.
+fn strip_svg(s: &str) -> String {
+    let mut out = s.to_string();
+    for svg in svgs(s) {
+        out = out.replacen(svg, "<svg/>", 1);
+    }
     out
 }
 
@@ -88,17 +103,177 @@ fn golden(name: &str, actual: &str) {
 }
 
 fn tool(name: &str, arg: &str) {
-    let ok = std::process::Command::new(name)
+    let ok = Command::new(name)
         .arg(arg)
         .output()
         .is_ok_and(|o| o.status.success() || !o.stderr.is_empty() || !o.stdout.is_empty());
     assert!(
         ok,
-        "`{name}` is needed by the PDF tests and is not installed: .ci/run installs it \
-         (typst: `cargo install --locked typst-cli`; pdftotext/pdfinfo: `apt-get install poppler-utils`)"
+        "`{name}` is needed by the report tests and is not installed: .ci/install-tools installs \
+         it (typst: `cargo install --locked typst-cli`; pdftotext/pdfinfo/pdftohtml: \
+         `apt-get install poppler-utils`; chromium: `apt-get install chromium`)"
     );
 }
 
+fn chromium_program() -> String {
+    std::env::var("SPANCHECK_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into())
+}
+
+/// Runs headless Chromium on `page` with `args` (a fresh profile, no network services);
+/// returns its stdout.
+fn chromium(page: &Path, args: &[&str]) -> String {
+    tool(&chromium_program(), "--version");
+    let profile = tmp("chromium-profile");
+    let out = Command::new(chromium_program())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("chromium runs");
+    let _ = std::fs::remove_dir_all(&profile);
+    assert!(
+        out.status.success(),
+        "chromium failed on {}: {}",
+        page.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn pdfinfo(pdf: &Path) -> String {
+    tool("pdfinfo", "-v");
+    let o = Command::new("pdfinfo").arg(pdf).output().unwrap();
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn pages(info: &str) -> u32 {
+    info.lines()
+        .find_map(|l| l.strip_prefix("Pages:"))
+        .and_then(|p| p.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no page count in pdfinfo output:\n{info}"))
+}
+
+/// The page size "W x H pts" of pdfinfo.
+fn page_size(info: &str) -> (f64, f64) {
+    let l = info
+        .lines()
+        .find_map(|l| l.strip_prefix("Page size:"))
+        .unwrap_or_else(|| panic!("no page size:\n{info}"));
+    let mut it = l.split_whitespace();
+    let w = it.next().and_then(|x| x.parse().ok()).unwrap();
+    let _x = it.next();
+    let h = it.next().and_then(|x| x.parse().ok()).unwrap();
+    (w, h)
+}
+
+/// The text of pages `first..=last` (all with `None`), whitespace collapsed.
+fn pdf_text(pdf: &Path, range: Option<(u32, u32)>) -> String {
+    tool("pdftotext", "-v");
+    let mut c = Command::new("pdftotext");
+    if let Some((a, b)) = range {
+        c.args(["-f", &a.to_string(), "-l", &b.to_string()]);
+    }
+    let o = c.arg(pdf).arg("-").output().unwrap();
+    String::from_utf8_lossy(&o.stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn assert_a4(info: &str, what: &str) {
+    let (w, h) = page_size(info);
+    assert!(
+        (w - A4_PT.0).abs() < 1.0 && (h - A4_PT.1).abs() < 1.0,
+        "{what} is not A4: {w} × {h} pt"
+    );
+}
+
+/// Every word of the PDF inside the page less `margin_pt` on each side (pdftotext -bbox).
+fn assert_no_text_beyond_the_margins(pdf: &Path, margin_pt: f64) {
+    let o = Command::new("pdftotext")
+        .args(["-bbox"])
+        .arg(pdf)
+        .arg("-")
+        .output()
+        .unwrap();
+    let html = String::from_utf8_lossy(&o.stdout);
+    let (mut page_w, mut worst, mut n) = (A4_PT.0, (0.0_f64, String::new()), 0);
+    for line in html.lines() {
+        let attr = |name: &str| -> Option<f64> {
+            let key = format!("{name}=\"");
+            let i = line.find(&key)? + key.len();
+            line[i..line[i..].find('"')? + i].parse().ok()
+        };
+        if line.trim_start().starts_with("<page") {
+            page_w = attr("width").unwrap_or(page_w);
+        } else if line.trim_start().starts_with("<word") {
+            n += 1;
+            let (x0, x1) = (attr("xMin").unwrap(), attr("xMax").unwrap());
+            let over = (margin_pt - x0).max(x1 - (page_w - margin_pt));
+            if over > worst.0 {
+                worst = (over, line.trim().to_string());
+            }
+        }
+    }
+    assert!(n > 100, "{} words only", n);
+    assert!(
+        worst.0 <= 0.0,
+        "{}: a word crosses the {margin_pt} pt margin by {:.1} pt: {}",
+        pdf.display(),
+        worst.0,
+        worst.1
+    );
+}
+
+/// The bookmarks (outline) of a PDF, as pdftohtml -xml lists them.
+fn bookmarks(pdf: &Path) -> Vec<String> {
+    tool("pdftohtml", "-v");
+    let dir = tmp("pdf-outline");
+    let xml = dir.join("out");
+    let o = Command::new("pdftohtml")
+        .args(["-xml", "-i", "-q", "-stdout"])
+        .arg(pdf)
+        .arg(&xml)
+        .output()
+        .unwrap();
+    let s = String::from_utf8_lossy(&o.stdout);
+    let mut out = Vec::new();
+    let mut rest = s.as_ref();
+    while let Some(i) = rest.find("<item") {
+        rest = &rest[i..];
+        let a = rest.find('>').unwrap() + 1;
+        let b = rest.find("</item>").unwrap();
+        out.push(rest[a..b].trim().to_string());
+        rest = &rest[b..];
+    }
+    out
+}
+
+fn bridge_pages(out: &Path) -> Vec<(String, String)> {
+    let mut v: Vec<(String, String)> = std::fs::read_dir(out.join("bridges"))
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".html"))
+        .map(|n| {
+            let s = read(&out.join("bridges").join(&n));
+            (n, s)
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// The figures, tables and text a reader needs, in the golden files and beyond them.
 #[test]
 fn report_data_and_html_match_the_golden_files() {
     let out = tmp("report-golden");
@@ -107,26 +282,31 @@ fn report_data_and_html_match_the_golden_files() {
         code, 1,
         "S-19.4 fails at its proposed speed\n{stdout}{stderr}"
     );
-    let html = read(&out.join("report.html"));
-    // Self-contained: no external resource of any kind.
-    for needle in [
-        "<link",
-        "<script",
-        "src=\"http",
-        "href=\"http",
-        "@import",
-        "url(",
-    ] {
-        assert!(
-            !html.contains(needle),
-            "HTML references an external resource: {needle}"
-        );
+    let summary = read(&out.join("report.html"));
+    let pages = bridge_pages(&out);
+    assert_eq!(
+        pages.iter().map(|p| p.0.as_str()).collect::<Vec<_>>(),
+        ["S-19.4.html", "S-31.9.html"]
+    );
+    // Self-contained: no external resource of any kind; one inline script on the summary page
+    // (the table's filter and sort), none on the bridge pages.
+    for (name, html) in std::iter::once(("report.html", &summary)).chain(pages.iter().map(|p| (p.0.as_str(), &p.1))) {
+        for needle in ["<link", "<script src", "src=\"http", "href=\"http", "@import", "url("] {
+            assert!(
+                !html.contains(needle),
+                "{name} references an external resource: {needle}"
+            );
+        }
+        assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());
     }
-    // Two bridges × 9 figures (modes, displacement, acceleration, history, spectrum, impact,
-    // levels, FTA, Sperling).
-    assert_eq!(html.matches("<svg").count(), 18, "figures");
-    assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());
-    golden("report.html", &mask(&strip_svg(&html)));
+    assert_eq!(summary.matches("<script>").count(), 1);
+    assert!(pages.iter().all(|p| !p.1.contains("<script")));
+    // The summary links every bridge page and holds no bridge detail: only the two figures
+    // that compare the bridges.
+    assert!(summary.contains(r#"href="bridges/S-19.4.html""#));
+    assert!(summary.contains(r#"href="bridges/S-31.9.html""#));
+    assert_eq!(svgs(&summary).len(), 2, "comparison figures only");
+    assert!(!summary.contains("Worst case of each rule"));
 
     // The report data, as the library builds it from the results the CLI wrote.
     let results: spancheck::assess::AssessResults =
@@ -141,10 +321,101 @@ fn report_data_and_html_match_the_golden_files() {
         signoff: &inv.signoff,
     })
     .unwrap();
+    // The library path and the CLI path give the same pages.
+    let html = spancheck::report::html::render(&data).unwrap();
+    assert_eq!(html.summary, summary);
+    for ((name, page), (path, rendered)) in pages.iter().zip(&html.bridges) {
+        assert_eq!(format!("bridges/{name}"), *path);
+        assert_eq!(rendered, page, "{name}");
+    }
+    for (b, (name, page)) in data.bridges.iter().zip(&pages) {
+        assert_eq!(svgs(page).len(), b.figures.len(), "{name}");
+        // Nine, and two more when the governing case and the proposed speed are different runs
+        // (S-19.4 fails at its proposed speed, the lowest swept one).
+        assert!(b.figures.len() >= 9, "{name}: {} figures", b.figures.len());
+        assert!(page.contains("Worst case of each rule over the swept range"));
+    }
+    // The failing bridge: its governing case whole in the headline, its restriction in the
+    // summary; the cover from [report].
+    let s19 = &data.bridges[0];
+    let g = s19.governing.as_ref().expect("S-19.4 has a governing case");
+    for needle in [&g.rule_id, &g.value, &g.limit, &g.clause, &g.speed] {
+        assert!(s19.headline.contains(needle.as_str()), "{needle} not in {}", s19.headline);
+    }
+    assert!(data.key_findings[0].starts_with("1 of 2 bridges fails"), "{:?}", data.key_findings);
+    assert!(data.key_findings[1].contains(&g.rule_id));
+    assert!(data.recommendations[0].starts_with("S-19.4: no swept speed passes"));
+    for field in ["SC-TEST-0001", "P02", "for checking", "Test Railway Authority"] {
+        assert!(data.cover.fields.iter().any(|i| i.value == field), "{field}");
+    }
+    assert_eq!(data.cover.title, "Report fixture: dynamic assessment of two spans");
+    // Both spans are the seed paper's (Table 3 section, Table 1 coach): Tables 5–6 shown.
+    let seed = data.basis.seed_paper.as_ref().expect("seed spans detected");
+    assert_eq!(seed.table5.len(), 2);
+    assert!(data.basis.caveats.iter().any(|c| c.topic == "carbody pitch inertia"));
+    golden("report.html", &mask(&strip_svg(&summary)));
+    golden("bridge-S-19.4.html", &mask(&strip_svg(&pages[0].1)));
     let json = serde_json::to_string_pretty(&data).unwrap() + "\n";
-    // The library path and the CLI path give the same report (the HTML embeds the same text).
-    assert!(html.contains("Worst case of each rule over the swept range"));
     golden("report-data.json", &mask(&json));
+}
+
+/// Issue 26: figure text at least 8 pt at print size, dashed lines as single elements with a
+/// dash array (plotters drew about 1,400 dash segments into one figure), limits distinct,
+/// speed axes in km/h and m/s with the proposed and permissible speeds marked, and the pages
+/// inside their size budget.
+#[test]
+fn figures_print_at_8_pt_with_real_dashes_and_pages_stay_small() {
+    let out = tmp("report-figures");
+    let (code, _, err) = assess(&out, "json,html", &[]);
+    assert_eq!(code, 1, "{err}");
+    for (name, page) in bridge_pages(&out) {
+        assert!(
+            page.len() <= BRIDGE_PAGE_BUDGET,
+            "{name}: {} bytes",
+            page.len()
+        );
+        let figs = svgs(&page);
+        for (i, svg) in figs.iter().enumerate() {
+            let pt = spancheck::report::plot::min_font_pt(svg).unwrap();
+            assert!(pt >= 8.0, "{name} figure {}: text of {pt:.2} pt", i + 1);
+            // No figure is made of hundreds of segments.
+            let elements = svg.matches('<').count();
+            assert!(elements < 400, "{name} figure {}: {elements} elements", i + 1);
+            assert!(!svg.contains("<line") || svg.matches("<line").count() < 60);
+        }
+        // The speed charts: km/h on top, the proposed and the permissible speed marked.
+        let speed_charts: Vec<&&str> = figs.iter().filter(|s| s.contains("train speed v (m/s)")).collect();
+        assert!(speed_charts.len() >= 5, "{name}");
+        for svg in &speed_charts {
+            assert!(svg.contains("speed (km/h)"), "{name}: no km/h axis");
+            assert!(svg.contains(">proposed 216 km/h<"), "{name}: proposed speed not marked");
+        }
+        // Limits: every limit line one element with a dash array, distinct pairs.
+        let impact = figs.iter().find(|s| s.contains("impact factor I (-)")).unwrap();
+        let dashes: Vec<&str> = impact
+            .lines()
+            .filter(|l| l.starts_with("<path") && l.contains("stroke-dasharray"))
+            .collect();
+        let mut pairs: Vec<(String, String)> = dashes
+            .iter()
+            .filter(|l| !l.contains("#646464") && !l.contains("#1B7A3A") && !l.contains("#8C8C8C"))
+            .map(|l| {
+                let get = |k: &str| l.split(k).nth(1).and_then(|r| r.split('"').nth(1)).unwrap_or("").to_string();
+                (get("stroke="), get("stroke-dasharray="))
+            })
+            .collect();
+        let n = pairs.len();
+        pairs.sort();
+        pairs.dedup();
+        assert!(n >= 3, "{name}: {n} dashed limit lines in the impact-factor chart");
+        assert_eq!(pairs.len(), n - 1, "{name}: limit lines share colour and dash: {pairs:?} (the legend sample repeats the first)");
+    }
+    // The spectra are of the history with its mean removed: no 0 Hz bin sets their scale.
+    let page = read(&out.join("bridges/S-31.9.html"));
+    assert!(page.contains("spectrum — S-31.9"));
+    assert!(page.contains("with its mean removed"));
+    assert!(page.contains("at the governing case") || page.contains("largest resonance peak"));
+    assert!(page.contains("at the proposed speed") || page.matches("time history at").count() == 1);
 }
 
 #[test]
@@ -153,13 +424,33 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
     tool("pdftotext", "-v");
     let a = tmp("report-a");
     let b = tmp("report-b");
-    let (code, _, err) = assess(&a, "json,html,pdf", &["--jobs", "1"]);
+    // The inventory under a long path without spaces: the manifest prints it, and it must wrap
+    // inside the margins like the SHA-256 column (which overran them).
+    let long = tmp("report-inventory-kept-in-a-directory-whose-name-is-long-enough-to-overrun-")
+        .join("report.toml");
+    std::fs::copy(repo(FIXTURE), &long).unwrap();
+    let run = |out: &Path, jobs: &str| {
+        spancheck(&[
+            "assess",
+            long.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--format",
+            "json,html,pdf-per-bridge",
+            "--jobs",
+            jobs,
+        ])
+    };
+    let (code, _, err) = run(&a, "1");
     assert_eq!(code, 1, "{err}");
-    let (code, _, err) = assess(&b, "json,html,pdf", &["--jobs", "2"]);
+    let (code, _, err) = run(&b, "2");
     assert_eq!(code, 1, "{err}");
     for f in [
         "results.json",
         "report.html",
+        "bridges/S-19.4.html",
+        "bridges/S-31.9.html",
         "report-src/report-data.json",
         "report-src/report.typ",
     ] {
@@ -169,78 +460,185 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
             "{f} differs between runs"
         );
     }
-    assert_eq!(
-        std::fs::read(a.join("report.pdf")).unwrap(),
-        std::fs::read(b.join("report.pdf")).unwrap(),
-        "report.pdf differs between runs"
-    );
+    for f in ["report.pdf", "bridges/S-19.4.pdf", "bridges/S-31.9.pdf"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between runs"
+        );
+    }
 
-    let html = read(&a.join("report.html"));
-    assert!(!html.contains("<script>"), "raw script tag in HTML");
+    for f in ["report.html", "bridges/S-19.4.html"] {
+        let html = read(&a.join(f));
+        assert!(!html.contains("<script>alert"), "raw script tag in {f}");
+        assert!(!html.contains("<b>&</b>"), "raw markup in {f}");
+    }
+    let html = read(&a.join("bridges/S-19.4.html"));
     assert!(html
         .contains("Girder &#60;script&#62;alert(&#34;x&#34;)&#60;/script&#62; &#38; &#39;q&#39;"));
+    assert!(read(&a.join("report.html")).contains("Line speed upgrade &#60;b&#62;&#38;&#60;/b&#62; &#39;test&#39;"));
 
+    // The PDF as a reader gets it.
     let pdf = a.join("report.pdf");
-    let info = std::process::Command::new("pdfinfo")
-        .arg(&pdf)
-        .output()
-        .unwrap();
-    let info = String::from_utf8_lossy(&info.stdout);
-    let pages: u32 = info
-        .lines()
-        .find_map(|l| l.strip_prefix("Pages:"))
-        .and_then(|p| p.trim().parse().ok())
-        .unwrap_or_else(|| panic!("no page count in pdfinfo output:\n{info}"));
-    // Summary + 2 bridges of ~9 pages (tables and 9 figures) + sign-off/manifest.
-    assert!((8..=40).contains(&pages), "{pages} pages");
+    let info = pdfinfo(&pdf);
+    assert_a4(&info, "report.pdf");
+    let n = pages(&info);
+    // Cover, contents, summary, basis (~6), 2 chapters of ~6–8 pages, appendices.
+    assert!((14..=40).contains(&n), "{n} pages");
     assert!(
         info.contains("CreationDate:") && info.contains("2025"),
         "{info}"
     );
-    let text = std::process::Command::new("pdftotext")
-        .args(["-layout"])
-        .arg(&pdf)
-        .arg("-")
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&text.stdout);
-    let flat: String = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let flat = pdf_text(&pdf, None);
     for needle in [
         "S-19.4",
         "S-31.9",
         "FAIL",
         "PASS",
-        "Sign-off",
+        "Prepared by",
         "A. Engineer (test)",
+        "SC-TEST-0001",
+        "Executive summary",
+        "Design basis",
+        "Comparison with the seed paper",
+        "Appendix B. Rules not applicable",
+        &format!("page 1 of {n}"),
     ] {
         assert!(flat.contains(needle), "PDF text lacks {needle:?}");
     }
-    // The hostile name is printed literally (Typst did not interpret it).
-    let literal = NASTY.split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(
-        flat.contains(&literal),
-        "PDF text lacks the literal name {literal:?}"
-    );
+    // The hostile names are printed literally (Typst did not interpret them).
+    for s in [NASTY, "Line speed upgrade <b>&</b> 'test'"] {
+        let literal = s.split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(
+            flat.contains(&literal),
+            "PDF text lacks the literal {literal:?}"
+        );
+    }
+    // The first page names the failing bridge's governing rule with its value and limit.
+    let data: serde_json::Value =
+        serde_json::from_str(&read(&a.join("report-src/report-data.json"))).unwrap();
+    let g = &data["bridges"][0]["governing"];
+    let first = pdf_text(&pdf, Some((1, 1)));
+    for k in ["rule_id", "value", "limit"] {
+        let v = g[k].as_str().unwrap();
+        assert!(first.contains(v), "first page lacks the governing {k} {v:?}: {first}");
+    }
+    // Chapters are bookmarks; nothing runs past the margins (the SHA-256 column did).
+    let marks = bookmarks(&pdf);
+    for m in ["1. Executive summary", "3. Design basis", "3.6 Input caveats", "Appendix C. Reproducibility manifest"] {
+        assert!(marks.iter().any(|x| x == m), "no bookmark {m:?} in {marks:?}");
+    }
+    assert!(marks.iter().any(|x| x.starts_with("S-19.4")), "{marks:?}");
+    assert!(!marks.iter().any(|x| x == "Identification"), "table headings bookmarked: {marks:?}");
+    assert_no_text_beyond_the_margins(&pdf, 30.0);
+    // One PDF per bridge: its cover and chapter.
+    for id in ["S-19.4", "S-31.9"] {
+        let p = a.join(format!("bridges/{id}.pdf"));
+        let info = pdfinfo(&p);
+        assert_a4(&info, id);
+        let first = pdf_text(&p, Some((1, 1)));
+        assert!(first.contains(&format!("Bridge chapter: {id}")), "{first}");
+        let all = pdf_text(&p, None);
+        assert!(!all.contains(if id == "S-19.4" { "S-31.9 —" } else { "S-19.4 —" }));
+    }
+}
+
+/// The HTML in a browser: A4 with page numbers when printed, and no text wider than its box
+/// at the printed width (a script added to a copy of each page measures every element).
+#[test]
+fn html_prints_on_a4_with_page_numbers_and_nothing_overflows() {
+    let out = tmp("report-browser");
+    let (code, _, err) = assess(&out, "json,html", &[]);
+    assert_eq!(code, 1, "{err}");
+    for page in ["report.html", "bridges/S-19.4.html"] {
+        let path = out.join(page);
+        let pdf = out.join(format!("{}.pdf", page.replace('/', "-")));
+        chromium(
+            &path,
+            &["--no-pdf-header-footer", &format!("--print-to-pdf={}", pdf.display())],
+        );
+        let info = pdfinfo(&pdf);
+        assert_a4(&info, page);
+        let n = pages(&info);
+        let text = pdf_text(&pdf, None);
+        assert!(text.contains(&format!("page 1 of {n}")), "{page}: no page numbers");
+        assert!(text.contains(&format!("page {n} of {n}")), "{page}");
+        // Printed (9.5 pt, two-column grids), every word stays inside the 15 mm margins.
+        assert_no_text_beyond_the_margins(&pdf, 40.0);
+
+        // Overflow: at the A4 text width (210 − 2 × 15 mm = 180 mm = 680 px at 96 px/in), no
+        // element's content is wider than its box and the page does not scroll sideways.
+        let probe = path.with_extension("probe.html");
+        let script = r#"<script>window.addEventListener('load', function () {
+  var bad = [];
+  document.querySelectorAll('body *').forEach(function (e) {
+    if (e.closest('svg') || e.tagName === 'SCRIPT') return;
+    if (e.scrollWidth > e.clientWidth + 1 && e.clientWidth > 0 && getComputedStyle(e).overflowX === 'visible')
+      bad.push(e.tagName + ':' + (e.textContent || '').trim().slice(0, 40));
+  });
+  if (document.documentElement.scrollWidth > window.innerWidth) bad.push('page scrolls sideways');
+  document.body.setAttribute('data-overflow', bad.length ? bad.join(' | ') : 'none');
+});</script></body>"#;
+        std::fs::write(&probe, read(&path).replace("</body>", script)).unwrap();
+        let dom = chromium(&probe, &["--window-size=680,1000", "--dump-dom"]);
+        let verdict = dom
+            .split("data-overflow=\"")
+            .nth(1)
+            .and_then(|r| r.split('"').next())
+            .unwrap_or("probe did not run");
+        assert_eq!(verdict, "none", "{page}: content wider than its box");
+    }
+}
+
+#[test]
+fn report_section_is_validated_with_file_line_and_key() {
+    let src = read(&repo(FIXTURE));
+    for (from, to, key) in [
+        ("revision = \"P02\"", "revision = \"P02 issued for construction\"", "report.revision"),
+        ("status = \"for checking\"", "status = \"  \"", "report.status"),
+        ("client = \"Test Railway Authority\"", "client = \"Test\\nRailway\"", "report.client"),
+    ] {
+        let bad = src.replace(from, to);
+        assert_ne!(bad, src);
+        let e = spancheck::model::inventory::parse(Path::new("inv.toml"), &bad)
+            .err()
+            .unwrap_or_else(|| panic!("{to} accepted"))
+            .to_string();
+        assert!(e.starts_with("inv.toml:"), "names the file and line: {e}");
+        assert!(e.contains(key) && e.contains("expected one line of text"), "{e}");
+    }
+    let bad = src.replace("revision = \"P02\"", "revision = \"P02\"\nrevison = \"P03\"");
+    let e = spancheck::model::inventory::parse(Path::new("inv.toml"), &bad)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("unknown field `revison`"), "{e}");
+    let inv = spancheck::model::inventory::parse(Path::new("inv.toml"), &src).unwrap();
+    assert_eq!(inv.report.document_number.as_deref(), Some("SC-TEST-0001"));
+    // Optional: an inventory without [report] has a blank one.
+    assert_eq!(crate::common::seed_inventory().report, Default::default());
 }
 
 #[test]
 fn missing_typst_fails_pdf_early_with_install_hint_and_html_still_works() {
     let out = tmp("report-notypst");
-    let (code, _, err) = spancheck_env(
-        &[
-            "assess",
-            FIXTURE,
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--format",
-            "html,pdf",
-        ],
-        &[("SPANCHECK_TYPST", "/nonexistent/typst")],
-    );
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("cargo install --locked typst-cli"), "{err}");
-    assert!(!out.join("results.json").exists(), "failed before any run");
+    for format in ["html,pdf", "html,pdf-per-bridge"] {
+        let (code, _, err) = spancheck_env(
+            &[
+                "assess",
+                FIXTURE,
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+                "--format",
+                format,
+            ],
+            &[("SPANCHECK_TYPST", "/nonexistent/typst")],
+        );
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("cargo install --locked typst-cli"), "{err}");
+        assert!(!out.join("results.json").exists(), "failed before any run");
+    }
     let (code, _, err) = spancheck_env(
         &[
             "assess",
@@ -255,6 +653,7 @@ fn missing_typst_fails_pdf_early_with_install_hint_and_html_still_works() {
     );
     assert_eq!(code, 1, "{err}");
     assert!(out.join("report.html").exists());
+    assert!(out.join("bridges/S-19.4.html").exists());
     assert!(!out.join("report.pdf").exists());
 }
 

@@ -109,12 +109,30 @@ fn four_parallel_shards_merged_equal_the_single_run_byte_for_byte() {
         b.len(),
         a.len()
     );
-    // The reports too (both runs write the default json,html).
+    // The reports too (both runs write the default json,html): the summary and every
+    // bridge's page.
     assert!(
         std::fs::read(single.join("report.html")).unwrap()
             == std::fs::read(merged.join("report.html")).unwrap(),
         "merged report.html differs from the single run's"
     );
+    let pages = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d.join("bridges"))
+            .unwrap()
+            .filter_map(|e| e.unwrap().file_name().into_string().ok())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(pages(&single).len(), 14);
+    assert_eq!(pages(&merged), pages(&single));
+    for name in pages(&single) {
+        assert!(
+            std::fs::read(single.join("bridges").join(&name)).unwrap()
+                == std::fs::read(merged.join("bridges").join(&name)).unwrap(),
+            "merged bridges/{name} differs from the single run's"
+        );
+    }
     assert_eq!(csvs(&single).len(), 14);
     assert_eq!(csvs(&merged), csvs(&single));
     assert_eq!(
