@@ -103,6 +103,8 @@ pub struct GoverningCase {
     pub limited_by: String,
     /// The case in one sentence.
     pub sentence: String,
+    /// The case in short: rule, value against limit, speed (for lists of bridges).
+    pub short: String,
     /// Statements on how far the number can be trusted: speed resolution, band over
     /// irregularity samples, solution check, wheel contact.
     pub checks: Vec<Item>,
@@ -420,6 +422,7 @@ pub(crate) fn governing_case(
         sentence += &format!("; tied with {}", ties.join(", "));
     }
     sentence.push('.');
+    let short = format!("{id}: {quantity} {value} {relation} {limit} at {speed}");
     let checks = governing_checks(inp, b, first_fail.speed_m_per_s, run, id);
     Some((
         GoverningCase {
@@ -439,6 +442,7 @@ pub(crate) fn governing_case(
             ties,
             limited_by,
             sentence,
+            short,
             checks,
         },
         run.map(RunKey::of),

@@ -192,7 +192,7 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
             continue;
         };
         out.push(format!(
-            "{}{}: {} against the proposed {} km/h, governed by {}",
+            "{}{}: {} against the proposed {} km/h, governed by {}.",
             if failed == 0 { "Smallest margin, " } else { "" },
             b.id,
             b.permissible_speed_kmh.map_or_else(
@@ -200,7 +200,7 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
                 |p| format!("permissible {} km/h", fixed(p, 1))
             ),
             fixed(b.proposed_speed_kmh, 1),
-            g.sentence
+            g.short
         ));
     }
     if failed > MAX_NAMED {
@@ -295,7 +295,7 @@ pub(crate) fn executive_summary(
                 fixed(b.proposed_speed_kmh, 1),
                 gov.map_or_else(
                     || ".".to_string(),
-                    |g| format!("; governed by {}", g.sentence)
+                    |g| format!("; governed by {}.", g.short)
                 )
             ));
         }

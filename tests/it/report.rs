@@ -259,6 +259,35 @@ fn bookmarks(pdf: &Path) -> Vec<String> {
     out
 }
 
+/// No page ends with a heading (a bookmark title) alone at its foot: the last line of text
+/// above the footer of every page is not a heading.
+fn assert_no_heading_alone_at_a_page_foot(pdf: &Path, headings: &[String]) {
+    let n = pages(&pdfinfo(pdf));
+    let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let headings: Vec<String> = headings.iter().map(|h| flat(&h.replace("&amp;", "&"))).collect();
+    for p in 1..=n {
+        let o = Command::new("pdftotext")
+            .args(["-layout", "-f", &p.to_string(), "-l", &p.to_string()])
+            .arg(pdf)
+            .arg("-")
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        let footer = format!("page {p} of {n}");
+        let last = text
+            .lines()
+            .map(flat)
+            .filter(|l| !l.is_empty() && !l.contains(&footer))
+            .last()
+            .unwrap_or_default();
+        assert!(
+            !headings.contains(&last),
+            "{}: page {p} ends with the heading {last:?}",
+            pdf.display()
+        );
+    }
+}
+
 fn bridge_pages(out: &Path) -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = std::fs::read_dir(out.join("bridges"))
         .unwrap()
@@ -531,6 +560,7 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
     assert!(marks.iter().any(|x| x.starts_with("S-19.4")), "{marks:?}");
     assert!(!marks.iter().any(|x| x == "Identification"), "table headings bookmarked: {marks:?}");
     assert_no_text_beyond_the_margins(&pdf, 30.0);
+    assert_no_heading_alone_at_a_page_foot(&pdf, &marks);
     // One PDF per bridge: its cover and chapter.
     for id in ["S-19.4", "S-31.9"] {
         let p = a.join(format!("bridges/{id}.pdf"));
@@ -555,7 +585,11 @@ fn html_prints_on_a4_with_page_numbers_and_nothing_overflows() {
         let pdf = out.join(format!("{}.pdf", page.replace('/', "-")));
         chromium(
             &path,
-            &["--no-pdf-header-footer", &format!("--print-to-pdf={}", pdf.display())],
+            &[
+                "--no-pdf-header-footer",
+                "--generate-pdf-document-outline",
+                &format!("--print-to-pdf={}", pdf.display()),
+            ],
         );
         let info = pdfinfo(&pdf);
         assert_a4(&info, page);
@@ -563,8 +597,17 @@ fn html_prints_on_a4_with_page_numbers_and_nothing_overflows() {
         let text = pdf_text(&pdf, None);
         assert!(text.contains(&format!("page 1 of {n}")), "{page}: no page numbers");
         assert!(text.contains(&format!("page {n} of {n}")), "{page}");
-        // Printed (9.5 pt, two-column grids), every word stays inside the 15 mm margins.
+        // Printed (9.5 pt, two-column grids), every word stays inside the 15 mm margins, no
+        // heading is left alone at a page foot, and the sections below the first screen
+        // (laid out lazily on screen) are printed.
         assert_no_text_beyond_the_margins(&pdf, 40.0);
+        let marks = bookmarks(&pdf);
+        assert!(marks.len() > 5, "{page}: {marks:?}");
+        assert_no_heading_alone_at_a_page_foot(&pdf, &marks);
+        if page == "report.html" {
+            assert!(text.contains("Appendix C. Reproducibility manifest"));
+            assert!(text.contains("3.6 Input caveats"));
+        }
 
         // Overflow: at the A4 text width (210 − 2 × 15 mm = 180 mm = 680 px at 96 px/in), no
         // element's content is wider than its box and the page does not scroll sideways.
