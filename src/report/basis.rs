@@ -352,7 +352,10 @@ fn settings(inp: &Inputs<'_>) -> Vec<Item> {
                 sig(s.dt_s)
             ),
         ),
-        Item::new("Approach length", format!("{} m each side", sig(s.approach_length_m))),
+        Item::new(
+            "Approach length",
+            format!("{} m each side", sig(s.approach_length_m)),
+        ),
     ];
     v.retain(|i| !i.value.is_empty());
     v
@@ -361,10 +364,14 @@ fn settings(inp: &Inputs<'_>) -> Vec<Item> {
 fn model(inp: &Inputs<'_>) -> Vec<Item> {
     let s = &inp.results.settings;
     let vehicle = match s.model.as_str() {
-        "coach" => "each coach a rigid 10-DOF body system: carbody and two bogies in bounce and \
-                    pitch, four wheelsets, on primary and secondary spring–dashpots (§4)",
-        "sprung-mass" => "per axle a sprung mass on the primary suspension above a wheelset \
-                          (§4.3)",
+        "coach" => {
+            "each coach a rigid 10-DOF body system: carbody and two bogies in bounce and \
+                    pitch, four wheelsets, on primary and secondary spring–dashpots (§4)"
+        }
+        "sprung-mass" => {
+            "per axle a sprung mass on the primary suspension above a wheelset \
+                          (§4.3)"
+        }
         _ => "constant axle loads moving over the structure, no vehicle dynamics (§4.3)",
     };
     let track = if s.tracks.iter().all(|t| t == "none") {
@@ -510,9 +517,15 @@ fn vehicles(inp: &Inputs<'_>) -> Vec<VehicleTable> {
                 rows: vec![
                     it("Length over couplers (m)", sig(c.length_m)),
                     it("Carbody mass (kg)", sig(c.carbody_mass_kg)),
-                    it("Carbody pitch inertia (kg·m²)", sig(c.carbody_pitch_inertia_kg_m2)),
+                    it(
+                        "Carbody pitch inertia (kg·m²)",
+                        sig(c.carbody_pitch_inertia_kg_m2),
+                    ),
                     it("Bogie mass (kg)", sig(c.bogie_mass_kg)),
-                    it("Bogie pitch inertia (kg·m²)", sig(c.bogie_pitch_inertia_kg_m2)),
+                    it(
+                        "Bogie pitch inertia (kg·m²)",
+                        sig(c.bogie_pitch_inertia_kg_m2),
+                    ),
                     it("Wheelset mass (kg)", sig(c.wheelset_mass_kg)),
                     it(
                         "Primary suspension, per wheelset (N/m; N·s/m)",
@@ -630,44 +643,11 @@ pub(crate) fn caveats(inp: &Inputs<'_>) -> Vec<Caveat> {
     let mut out = Vec::new();
     // Carbody pitch inertia against a uniform carbody of the same mass and length.
     if s.model == "coach" {
-        for v in train_vehicles(inp) {
-            let c = &v.coach;
-            let uniform = c.carbody_mass_kg * c.length_m * c.length_m / 12.0;
-            let ratio = c.carbody_pitch_inertia_kg_m2 / uniform;
-            if !(PITCH_INERTIA_LOW..=PITCH_INERTIA_HIGH).contains(&ratio) {
-                // Pitch frequency on the secondary suspension: k_s per bogie at ±L1, ±L2.
-                let k = c.secondary_stiffness_n_per_m
-                    * (c.rear_bogie_distance_m.powi(2) + c.front_bogie_distance_m.powi(2));
-                let f = (k / c.carbody_pitch_inertia_kg_m2).sqrt() / std::f64::consts::TAU;
-                let f_uniform = (k / uniform).sqrt() / std::f64::consts::TAU;
-                out.push(Caveat {
-                    topic: "carbody pitch inertia".into(),
-                    subject: format!("Vehicle {}: carbody pitch inertia", v.id),
-                    text: format!(
-                        "{} kg·m² is {} × m·L²/12 = {} kg·m² of a uniform carbody of its mass \
-                         and length ({} kg, {} m){}. It puts the carbody pitch mode on the \
-                         secondary suspension at {} Hz ({} Hz with m·L²/12), which changes the \
-                         carbody accelerations above the bogies; Sperling Wz is taken at the \
-                         carbody centre, where pitch does not enter directly (docs/model.md §4.2). \
-                         Flagged outside {}–{} × m·L²/12 (the lower bound is judgement, U).",
-                        sig(c.carbody_pitch_inertia_kg_m2),
-                        sig(ratio),
-                        sig(uniform),
-                        sig(c.carbody_mass_kg),
-                        sig(c.length_m),
-                        if ratio < 1.0 {
-                            format!(", i.e. about {} times lower", fixed(1.0 / ratio, 0))
-                        } else {
-                            String::new()
-                        },
-                        fixed(f, 2),
-                        fixed(f_uniform, 2),
-                        PITCH_INERTIA_LOW,
-                        PITCH_INERTIA_HIGH
-                    ),
-                });
-            }
-        }
+        out.extend(
+            train_vehicles(inp)
+                .into_iter()
+                .filter_map(pitch_inertia_caveat),
+        );
     }
     // Spans of the seed paper: f1 against its Table 5.
     let gaps: Vec<String> = r
@@ -799,11 +779,7 @@ pub(crate) fn caveats(inp: &Inputs<'_>) -> Vec<Caveat> {
         let Some(g) = b.governing_rule.as_deref() else {
             continue;
         };
-        if inp
-            .codes
-            .rule(g)
-            .is_some_and(|x| x.confidence.tag() == "U")
-        {
+        if inp.codes.rule(g).is_some_and(|x| x.confidence.tag() == "U") {
             match weak.iter_mut().find(|w| w.0 == g) {
                 Some(w) => w.1.push(b.id.clone()),
                 None => weak.push((g.to_string(), vec![b.id.clone()])),
@@ -839,6 +815,49 @@ pub(crate) fn caveats(inp: &Inputs<'_>) -> Vec<Caveat> {
         }
     }
     out
+}
+
+/// The caveat on a vehicle whose carbody pitch inertia lies outside
+/// [`PITCH_INERTIA_LOW`]–[`PITCH_INERTIA_HIGH`] × m·L²/12, with the pitch frequency it gives on
+/// the secondary suspension, f = √(k_s·(L1² + L2²)/J)/(2π) (k_s per bogie, bogies at −L1 and
+/// +L2), and with m·L²/12.
+fn pitch_inertia_caveat(v: &Vehicle) -> Option<Caveat> {
+    let c = &v.coach;
+    let uniform = c.carbody_mass_kg * c.length_m * c.length_m / 12.0;
+    let ratio = c.carbody_pitch_inertia_kg_m2 / uniform;
+    if (PITCH_INERTIA_LOW..=PITCH_INERTIA_HIGH).contains(&ratio) {
+        return None;
+    }
+    let k = c.secondary_stiffness_n_per_m
+        * (c.rear_bogie_distance_m.powi(2) + c.front_bogie_distance_m.powi(2));
+    let f = (k / c.carbody_pitch_inertia_kg_m2).sqrt() / std::f64::consts::TAU;
+    let f_uniform = (k / uniform).sqrt() / std::f64::consts::TAU;
+    Some(Caveat {
+        topic: "carbody pitch inertia".into(),
+        subject: format!("Vehicle {}: carbody pitch inertia", v.id),
+        text: format!(
+            "{} kg·m² is {} × m·L²/12 = {} kg·m² of a uniform carbody of its mass and length \
+             ({} kg, {} m){}. It puts the carbody pitch mode on the secondary suspension at {} Hz \
+             ({} Hz with m·L²/12), which changes the carbody accelerations above the bogies; \
+             Sperling Wz is taken at the carbody centre, where pitch does not enter directly \
+             (docs/model.md §4.2). Flagged outside {}–{} × m·L²/12 (the lower bound is \
+             judgement, U).",
+            sig(c.carbody_pitch_inertia_kg_m2),
+            sig(ratio),
+            sig(uniform),
+            sig(c.carbody_mass_kg),
+            sig(c.length_m),
+            if ratio < 1.0 {
+                format!(", i.e. about {} times lower", fixed(1.0 / ratio, 0))
+            } else {
+                String::new()
+            },
+            fixed(f, 2),
+            fixed(f_uniform, 2),
+            PITCH_INERTIA_LOW,
+            PITCH_INERTIA_HIGH
+        ),
+    })
 }
 
 /// "7.4 % above" / "3.1 % below".
@@ -917,8 +936,7 @@ fn seed_comparison(inp: &Inputs<'_>) -> Option<SeedComparison> {
             .enumerate()
             .map(|(k, (_, rule, _))| {
                 let ours = inp.codes.rule(rule).and_then(|x| {
-                    let inputs =
-                        std::collections::BTreeMap::from([("L_m".to_string(), b.span_m)]);
+                    let inputs = std::collections::BTreeMap::from([("L_m".to_string(), b.span_m)]);
                     x.limit_at(&inputs)
                         .ok()
                         .and_then(|l| l.bounds().first().copied())
@@ -965,4 +983,56 @@ fn seed_comparison(inp: &Inputs<'_>) -> Option<SeedComparison> {
                 .into(),
         ],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seed() -> crate::model::Inventory {
+        crate::model::inventory::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("bridges/indian-railways.toml"),
+        )
+        .unwrap()
+    }
+
+    /// The seed coach's printed J_c (56,932 kg·m²) is flagged with the numbers of
+    /// docs/model.md §4.2 (about 40× below m·L²/12 = 2.24e6 kg·m²; pitch at 5.5 Hz, 0.88 Hz
+    /// with m·L²/12; hand-computed there, 2 decimals); a realistic J_c is not.
+    #[test]
+    fn implausible_carbody_pitch_inertia_is_flagged_with_its_pitch_frequency() {
+        let mut v = seed().vehicles[0].clone();
+        let c = pitch_inertia_caveat(&v).expect("the printed value is flagged");
+        for s in [
+            "2.243e6 kg·m²",
+            "about 39 times lower",
+            "at 5.50 Hz",
+            "(0.88 Hz with m·L²/12)",
+        ] {
+            assert!(c.text.contains(s), "{s} not in {}", c.text);
+        }
+        v.coach.carbody_pitch_inertia_kg_m2 = 2.0e6;
+        assert!(pitch_inertia_caveat(&v).is_none());
+        v.coach.carbody_pitch_inertia_kg_m2 = 4.0 * 2.243e6;
+        assert!(pitch_inertia_caveat(&v).is_some(), "above m·L²/4");
+    }
+
+    /// The seed paper's spans are recognised by their Table 3 section, not by span alone.
+    #[test]
+    fn seed_spans_are_recognised_by_their_whole_section() {
+        let inv = seed();
+        for b in &inv.bridges {
+            assert!(paper_span_of(b).is_some(), "{}", b.id);
+        }
+        let mut b = inv.bridges[1].clone();
+        b.second_moment_m4 *= 1.01;
+        assert!(paper_span_of(&b).is_none(), "I 1 % off");
+        let mut b = inv.bridges[1].clone();
+        b.mass_per_length_kg_per_m += 1000.0;
+        assert!(paper_span_of(&b).is_none(), "superimposed mass added");
+        assert!(is_paper_coach(&inv.vehicles[0].coach));
+        let mut c = inv.vehicles[0].coach.clone();
+        c.length_m = 26.0;
+        assert!(!is_paper_coach(&c));
+    }
 }

@@ -362,7 +362,10 @@ pub(crate) fn governing_case(
     let first_fail = b
         .speeds
         .iter()
-        .filter(|s| b.permissible_speed_m_per_s.is_none_or(|p| s.speed_m_per_s > p))
+        .filter(|s| {
+            b.permissible_speed_m_per_s
+                .is_none_or(|p| s.speed_m_per_s > p)
+        })
         .find(|s| !s.all_pass)?;
     let v = first_fail.verdicts.iter().find(|v| v.rule_id == id)?;
     let run = supplying_run(codes, b, id, first_fail.speed_m_per_s, v.value);
@@ -544,13 +547,11 @@ pub(crate) fn proposed_run(b: &BridgeResult, gov: Option<&RunKey>) -> Option<Run
     }
     at.iter()
         .max_by(|a, c| {
-            (a.status == "ok")
-                .cmp(&(c.status == "ok"))
-                .then(
-                    a.max_midspan_displacement_m
-                        .unwrap_or(f64::NEG_INFINITY)
-                        .total_cmp(&c.max_midspan_displacement_m.unwrap_or(f64::NEG_INFINITY)),
-                )
+            (a.status == "ok").cmp(&(c.status == "ok")).then(
+                a.max_midspan_displacement_m
+                    .unwrap_or(f64::NEG_INFINITY)
+                    .total_cmp(&c.max_midspan_displacement_m.unwrap_or(f64::NEG_INFINITY)),
+            )
         })
         .map(|r| RunKey::of(r))
 }

@@ -62,9 +62,11 @@ fn series(
 ) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
     let mut by_speed: BTreeMap<u64, (f64, f64, bool)> = BTreeMap::new();
     for run in b.runs.iter().filter(|r| pick(r)) {
-        let e = by_speed
-            .entry(run.speed_m_per_s.to_bits())
-            .or_insert((run.speed_m_per_s, f64::NEG_INFINITY, false));
+        let e = by_speed.entry(run.speed_m_per_s.to_bits()).or_insert((
+            run.speed_m_per_s,
+            f64::NEG_INFINITY,
+            false,
+        ));
         if run.status == "ok" {
             if let Some(y) = metric_of(run, key) {
                 e.1 = e.1.max(y * scale);
@@ -88,12 +90,7 @@ fn series(
 
 /// One curve per track class (maximum over seeds) and one row of rug marks: the speeds at
 /// which a run on any track class did not complete normally (each curve shows its own gaps).
-fn per_track(
-    b: &BridgeResult,
-    tracks: &[String],
-    key: &str,
-    scale: f64,
-) -> (Vec<Curve>, Vec<Rug>) {
+fn per_track(b: &BridgeResult, tracks: &[String], key: &str, scale: f64) -> (Vec<Curve>, Vec<Rug>) {
     let mut curves = Vec::new();
     for t in tracks {
         let (points, _) = series(b, |r| &r.track == t, key, scale);
@@ -139,6 +136,13 @@ fn limit_curves(codes: &Codes, b: &BridgeResult, q: &[Quantity]) -> Vec<Curve> {
             }
         }
     }
+    merge_coinciding(curves)
+}
+
+/// One limit curve per distinct set of points: rules whose limits coincide at every speed are
+/// drawn once, labelled "A = B" (and with the value when it is constant), so that no limit
+/// line hides another.
+fn merge_coinciding(curves: Vec<(String, Vec<(f64, f64)>)>) -> Vec<Curve> {
     let mut merged: Vec<(Vec<String>, Vec<(f64, f64)>)> = Vec::new();
     for (id, pts) in curves {
         match merged.iter_mut().find(|(_, p)| *p == pts) {
@@ -209,7 +213,14 @@ fn speed_markers(b: &BridgeResult) -> Vec<Marker> {
     m
 }
 
-fn speed_chart(title: String, y_label: &str, curves: Vec<Curve>, rugs: Vec<Rug>, markers: Vec<Marker>, y_from_zero: bool) -> Chart {
+fn speed_chart(
+    title: String,
+    y_label: &str,
+    curves: Vec<Curve>,
+    rugs: Vec<Rug>,
+    markers: Vec<Marker>,
+    y_from_zero: bool,
+) -> Chart {
     Chart {
         title,
         x_label: "train speed v (m/s)".into(),
@@ -721,4 +732,28 @@ pub(crate) fn comparison(inp: &Inputs<'_>) -> Vec<Figure> {
         svg: chart.to_svg(),
     });
     figs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// EN1991-2-PHI3 and IRAN-IMPACT-OTHER give the same limit at every speed of the seed
+    /// spans (issue 26: "coinciding limit lines hide each other"): one line, both ids.
+    #[test]
+    fn coinciding_limits_are_one_line_with_every_id() {
+        let a: Vec<(f64, f64)> = vec![(40.0, 0.1774), (50.0, 0.1774)];
+        let b: Vec<(f64, f64)> = vec![(40.0, 0.2404), (44.4, 0.2404)];
+        let c = merge_coinciding(vec![
+            ("EN1991-2-PHI3".into(), a.clone()),
+            ("AASHTO-IMPACT".into(), b),
+            ("IRAN-IMPACT-OTHER".into(), a),
+        ]);
+        assert_eq!(c.len(), 2);
+        assert_eq!(c[0].label, "EN1991-2-PHI3 = IRAN-IMPACT-OTHER 0.1774");
+        assert_eq!(c[1].label, "AASHTO-IMPACT 0.2404");
+        // A limit that varies with speed is labelled without a value.
+        let v = merge_coinciding(vec![("X".into(), vec![(1.0, 1.0), (2.0, 2.0)])]);
+        assert_eq!(v[0].label, "X");
+    }
 }

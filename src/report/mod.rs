@@ -61,9 +61,7 @@ use crate::model::{Inventory, Signoff};
 pub use basis::{
     Caveat, CodeRow, DesignBasis, SeedComparison, Table5Row, Table6Row, TrackRow, TrainRow,
 };
-pub use chapter::{
-    BridgeSection, GoverningCase, ResonanceRow, RunRow, VerdictGroup, VerdictRow,
-};
+pub use chapter::{BridgeSection, GoverningCase, ResonanceRow, RunRow, VerdictGroup, VerdictRow};
 pub use summary::SummaryRow;
 
 /// Everything a report shows.
@@ -396,7 +394,12 @@ fn appendix(inp: &Inputs<'_>, bridges: &[BridgeSection]) -> Appendix {
             }
         }
     }
-    let order = |id: &str| inp.codes.rules().position(|r| r.id == id).unwrap_or(usize::MAX);
+    let order = |id: &str| {
+        inp.codes
+            .rules()
+            .position(|r| r.id == id)
+            .unwrap_or(usize::MAX)
+    };
     na.sort_by_key(|(id, _, _)| order(id));
     let not_applicable = na
         .into_iter()
@@ -430,5 +433,24 @@ fn appendix(inp: &Inputs<'_>, bridges: &[BridgeSection]) -> Appendix {
         not_applicable,
         manifest,
         inputs,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_formatted_at_reporting_precision() {
+        assert_eq!(sig(0.273_738), "0.2737");
+        assert_eq!(sig(56_932.0), "56932");
+        assert_eq!(sig(2_242_560.0), "2.243e6");
+        assert_eq!(sig(213_333_333.3), "2.133e8");
+        assert_eq!(sig(3.217e-5), "3.217e-5");
+        assert_eq!(sig(-3_703.5), "-3704");
+        assert_eq!(sig(0.0), "0");
+        assert_eq!(sig(f64::NAN), "-");
+        assert_eq!(fixed(-0.0004, 3), "0.000");
+        assert_eq!(speed_text(61.138), "61.14 m/s (220.1 km/h)");
     }
 }

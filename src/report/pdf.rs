@@ -85,7 +85,11 @@ pub fn write_sources(d: &ReportData, src_dir: &Path) -> Result<PathBuf, PdfError
     let data = src_dir.join("report-data.json");
     let json = serde_json::to_string_pretty(d).expect("report data serialises") + "\n";
     std::fs::write(&data, json).map_err(io(&data))?;
-    for f in d.comparison.iter().chain(d.bridges.iter().flat_map(|b| &b.figures)) {
+    for f in d
+        .comparison
+        .iter()
+        .chain(d.bridges.iter().flat_map(|b| &b.figures))
+    {
         let p = src_dir.join(&f.file);
         std::fs::write(&p, &f.svg).map_err(io(&p))?;
     }

@@ -437,11 +437,12 @@ impl Chart {
             .iter()
             .flat_map(|r| r.spans.iter().flat_map(|s| [s.0, s.1]))
             .chain(
-            self.markers
-                .iter()
-                .filter(|m| m.kind != MarkerKind::Resonance)
-                .map(|m| m.x),
-        ) {
+                self.markers
+                    .iter()
+                    .filter(|m| m.kind != MarkerKind::Resonance)
+                    .map(|m| m.x),
+            )
+        {
             if any && x.is_finite() && (!self.log_x || x > 0.0) {
                 x0 = x0.min(x);
                 x1 = x1.max(x);
@@ -464,7 +465,12 @@ impl Chart {
         }
         // Headroom above the data for the marker labels, below it for the rug marks.
         let span = if y1 > y0 { y1 - y0 } else { 1.0 };
-        let rows = self.marker_rows().iter().copied().max().map_or(0, |r| r + 1);
+        let rows = self
+            .marker_rows()
+            .iter()
+            .copied()
+            .max()
+            .map_or(0, |r| r + 1);
         let top = 0.06 + 0.07 * f64::from(u8::try_from(rows.min(4)).unwrap_or(4));
         let bottom = if self.rugs.iter().any(|r| !r.spans.is_empty()) {
             0.05 + 0.035 * f64::from(u8::try_from(self.rugs.len().min(8)).unwrap_or(8))
@@ -531,10 +537,7 @@ impl Chart {
     /// The legend column: one entry per data curve, one for all reference lines, one per
     /// marker kind shown, one for the rug marks; limits are labelled on the plot itself.
     fn legend(&self, area: &DrawingArea<SVGBackend<'_>, Shift>, extra: &mut Extra) {
-        let (ox, oy) = (
-            area.get_base_pixel().0 + 4,
-            area.get_base_pixel().1 + 44,
-        );
+        let (ox, oy) = (area.get_base_pixel().0 + 4, area.get_base_pixel().1 + 44);
         let mut y = oy;
         let bottom = i32::try_from(SIZE.1).unwrap_or(i32::MAX) - 10;
         // (label, colour, width, dash, sample: 0 line, 1 rug cross, 2 dot)
@@ -585,9 +588,7 @@ impl Chart {
                 let text = match kind {
                     MarkerKind::Proposed => "proposed speed".to_string(),
                     MarkerKind::Permissible => "permissible speed".to_string(),
-                    MarkerKind::Resonance if !self.grey_label.is_empty() => {
-                        self.grey_label.clone()
-                    }
+                    MarkerKind::Resonance if !self.grey_label.is_empty() => self.grey_label.clone(),
                     MarkerKind::Resonance => "resonance n (v = f1·Lc/n)".to_string(),
                     MarkerKind::Event => m.label.clone(),
                 };
@@ -833,7 +834,8 @@ impl Chart {
             let w = text_w(text);
             let free = |ty: i32| {
                 let b = (x - w, ty - 11, x, ty + 3);
-                ty - 11 >= top && ty + 3 <= bottom
+                ty - 11 >= top
+                    && ty + 3 <= bottom
                     && !boxes
                         .iter()
                         .any(|o| b.0 < o.2 && o.0 < b.2 && b.1 < o.3 && o.1 < b.3)
@@ -1091,6 +1093,7 @@ mod tests {
             log_x,
             y_from_zero: true,
             x_kmh: !log_x,
+            grey_label: String::new(),
         }
     }
 
@@ -1120,13 +1123,19 @@ mod tests {
         let limits: Vec<&&str> = dashed
             .iter()
             .filter(|l| l.contains(LIMIT_COLOURS[0]) || l.contains(LIMIT_COLOURS[1]))
-            .filter(|l| l.starts_with("<polyline"))
+            .filter(|l| l.starts_with("<path"))
             .collect();
         // Two limit lines on the plot and one limit sample in the legend.
         assert_eq!(limits.len(), 3, "{dashed:#?}");
         assert!(limits[0].contains(LIMIT_DASHES[0]) && limits[1].contains(LIMIT_DASHES[1]));
-        let pts = limits[0].split("points=\"").nth(1).unwrap();
-        assert_eq!(pts.split(' ').count(), 2, "{pts}");
+        // The 40-point horizontal limit is one step: "M x y l dx 0".
+        let d = limits[0].split("d=\"").nth(1).unwrap();
+        let steps = d.split('l').nth(1).unwrap().trim_end_matches("\"/>");
+        assert_eq!(
+            steps.split([' ', '-']).filter(|x| !x.is_empty()).count(),
+            2,
+            "{d}"
+        );
         assert!(a.len() < 20_000, "{} bytes", a.len());
     }
 
@@ -1163,6 +1172,37 @@ mod tests {
         assert_eq!(max(&d), max(&pts));
         assert_eq!(min(&d), min(&pts));
         assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "x order");
+    }
+
+    /// Consecutive speeds without a value make one bar; a speed with a value between them
+    /// splits it.
+    #[test]
+    fn rug_spans_join_consecutive_missing_speeds() {
+        let present = [2.0, 4.0, 10.0];
+        let missing = [6.0, 7.0, 8.0, 12.0];
+        assert_eq!(
+            Rug::from_missing(&missing, &present),
+            vec![(6.0, 8.0), (12.0, 12.0)]
+        );
+        assert_eq!(
+            Rug::from_missing(&[6.0, 11.0], &present),
+            vec![(6.0, 6.0), (11.0, 11.0)]
+        );
+        assert!(Rug::from_missing(&[], &present).is_empty());
+    }
+
+    /// A path's data are relative steps, with a space only where the sign does not separate
+    /// two numbers.
+    #[test]
+    fn paths_are_relative_and_compact() {
+        let mut e = Extra::default();
+        e.polyline(&[(10, 20), (15, 18), (15, 30)], "#000000", 1.0, Some("3 3"));
+        assert!(
+            e.lines
+                .contains(r#"stroke-dasharray="3 3" d="M10 20l5-2 0 12""#),
+            "{}",
+            e.lines
+        );
     }
 
     #[test]

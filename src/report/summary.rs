@@ -74,15 +74,7 @@ pub(crate) fn rows(r: &AssessResults, bridges: &[BridgeSection]) -> (Vec<Summary
             let li = lines.iter().position(|l| *l == line).unwrap_or(0);
             let governing = s.governing.as_ref().map_or_else(
                 || "every check passes in the swept range".into(),
-                |g| {
-                    format!(
-                        "{} {} {} at {}",
-                        g.value,
-                        g.relation,
-                        g.limit,
-                        g.speed
-                    )
-                },
+                |g| format!("{} {} {} at {}", g.value, g.relation, g.limit, g.speed),
             );
             (
                 li,
@@ -232,11 +224,17 @@ pub(crate) fn executive_summary(
     let proposed: Vec<f64> = r.bridges.iter().map(|b| b.proposed_speed_kmh).collect();
     let (pmin, pmax) = proposed
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
     let proposed_text = if pmin == pmax {
         format!("a proposed speed of {} km/h", fixed(pmin, 0))
     } else {
-        format!("proposed speeds of {}–{} km/h", fixed(pmin, 0), fixed(pmax, 0))
+        format!(
+            "proposed speeds of {}–{} km/h",
+            fixed(pmin, 0),
+            fixed(pmax, 0)
+        )
     };
     out.push(format!(
         "This report assesses {}{} for {proposed_text}: each was simulated with the train {} \
@@ -303,8 +301,10 @@ pub(crate) fn executive_summary(
     // The others: their permissible speeds and what sets them.
     let passing: Vec<&BridgeResult> = r.bridges.iter().filter(|b| b.verdict == "pass").collect();
     if !passing.is_empty() {
-        let limited: Vec<&&BridgeResult> =
-            passing.iter().filter(|b| b.governing_rule.is_some()).collect();
+        let limited: Vec<&&BridgeResult> = passing
+            .iter()
+            .filter(|b| b.governing_rule.is_some())
+            .collect();
         if !limited.is_empty() {
             let worst = limited
                 .iter()
@@ -330,7 +330,8 @@ pub(crate) fn executive_summary(
                     format!(
                         "{} {} km/h ({})",
                         b.id,
-                        b.permissible_speed_kmh.map_or_else(|| "-".into(), |p| fixed(p, 1)),
+                        b.permissible_speed_kmh
+                            .map_or_else(|| "-".into(), |p| fixed(p, 1)),
                         b.governing_rule.as_deref().unwrap_or("-")
                     )
                 })

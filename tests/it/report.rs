@@ -264,7 +264,10 @@ fn bookmarks(pdf: &Path) -> Vec<String> {
 fn assert_no_heading_alone_at_a_page_foot(pdf: &Path, headings: &[String]) {
     let n = pages(&pdfinfo(pdf));
     let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
-    let headings: Vec<String> = headings.iter().map(|h| flat(&h.replace("&amp;", "&"))).collect();
+    let headings: Vec<String> = headings
+        .iter()
+        .map(|h| flat(&h.replace("&amp;", "&")))
+        .collect();
     for p in 1..=n {
         let o = Command::new("pdftotext")
             .args(["-layout", "-f", &p.to_string(), "-l", &p.to_string()])
@@ -319,8 +322,17 @@ fn report_data_and_html_match_the_golden_files() {
     );
     // Self-contained: no external resource of any kind; one inline script on the summary page
     // (the table's filter and sort), none on the bridge pages.
-    for (name, html) in std::iter::once(("report.html", &summary)).chain(pages.iter().map(|p| (p.0.as_str(), &p.1))) {
-        for needle in ["<link", "<script src", "src=\"http", "href=\"http", "@import", "url("] {
+    for (name, html) in
+        std::iter::once(("report.html", &summary)).chain(pages.iter().map(|p| (p.0.as_str(), &p.1)))
+    {
+        for needle in [
+            "<link",
+            "<script src",
+            "src=\"http",
+            "href=\"http",
+            "@import",
+            "url(",
+        ] {
             assert!(
                 !html.contains(needle),
                 "{name} references an external resource: {needle}"
@@ -369,19 +381,42 @@ fn report_data_and_html_match_the_golden_files() {
     let s19 = &data.bridges[0];
     let g = s19.governing.as_ref().expect("S-19.4 has a governing case");
     for needle in [&g.rule_id, &g.value, &g.limit, &g.clause, &g.speed] {
-        assert!(s19.headline.contains(needle.as_str()), "{needle} not in {}", s19.headline);
+        assert!(
+            s19.headline.contains(needle.as_str()),
+            "{needle} not in {}",
+            s19.headline
+        );
     }
-    assert!(data.key_findings[0].starts_with("1 of 2 bridges fails"), "{:?}", data.key_findings);
+    assert!(
+        data.key_findings[0].starts_with("1 of 2 bridges fails"),
+        "{:?}",
+        data.key_findings
+    );
     assert!(data.key_findings[1].contains(&g.rule_id));
     assert!(data.recommendations[0].starts_with("S-19.4: no swept speed passes"));
-    for field in ["SC-TEST-0001", "P02", "for checking", "Test Railway Authority"] {
-        assert!(data.cover.fields.iter().any(|i| i.value == field), "{field}");
+    for field in [
+        "SC-TEST-0001",
+        "P02",
+        "for checking",
+        "Test Railway Authority",
+    ] {
+        assert!(
+            data.cover.fields.iter().any(|i| i.value == field),
+            "{field}"
+        );
     }
-    assert_eq!(data.cover.title, "Report fixture: dynamic assessment of two spans");
+    assert_eq!(
+        data.cover.title,
+        "Report fixture: dynamic assessment of two spans"
+    );
     // Both spans are the seed paper's (Table 3 section, Table 1 coach): Tables 5–6 shown.
     let seed = data.basis.seed_paper.as_ref().expect("seed spans detected");
     assert_eq!(seed.table5.len(), 2);
-    assert!(data.basis.caveats.iter().any(|c| c.topic == "carbody pitch inertia"));
+    assert!(data
+        .basis
+        .caveats
+        .iter()
+        .any(|c| c.topic == "carbody pitch inertia"));
     golden("report.html", &mask(&strip_svg(&summary)));
     golden("bridge-S-19.4.html", &mask(&strip_svg(&pages[0].1)));
     let json = serde_json::to_string_pretty(&data).unwrap() + "\n";
@@ -409,18 +444,31 @@ fn figures_print_at_8_pt_with_real_dashes_and_pages_stay_small() {
             assert!(pt >= 8.0, "{name} figure {}: text of {pt:.2} pt", i + 1);
             // No figure is made of hundreds of segments.
             let elements = svg.matches('<').count();
-            assert!(elements < 400, "{name} figure {}: {elements} elements", i + 1);
+            assert!(
+                elements < 400,
+                "{name} figure {}: {elements} elements",
+                i + 1
+            );
             assert!(!svg.contains("<line") || svg.matches("<line").count() < 60);
         }
         // The speed charts: km/h on top, the proposed and the permissible speed marked.
-        let speed_charts: Vec<&&str> = figs.iter().filter(|s| s.contains("train speed v (m/s)")).collect();
+        let speed_charts: Vec<&&str> = figs
+            .iter()
+            .filter(|s| s.contains("train speed v (m/s)"))
+            .collect();
         assert!(speed_charts.len() >= 5, "{name}");
         for svg in &speed_charts {
             assert!(svg.contains("speed (km/h)"), "{name}: no km/h axis");
-            assert!(svg.contains(">proposed 216 km/h<"), "{name}: proposed speed not marked");
+            assert!(
+                svg.contains(">proposed 216 km/h<"),
+                "{name}: proposed speed not marked"
+            );
         }
         // Limits: every limit line one element with a dash array, distinct pairs.
-        let impact = figs.iter().find(|s| s.contains("impact factor I (-)")).unwrap();
+        let impact = figs
+            .iter()
+            .find(|s| s.contains("impact factor I (-)"))
+            .unwrap();
         let dashes: Vec<&str> = impact
             .lines()
             .filter(|l| l.starts_with("<path") && l.contains("stroke-dasharray"))
@@ -429,14 +477,23 @@ fn figures_print_at_8_pt_with_real_dashes_and_pages_stay_small() {
             .iter()
             .filter(|l| !l.contains("#646464") && !l.contains("#1B7A3A") && !l.contains("#8C8C8C"))
             .map(|l| {
-                let get = |k: &str| l.split(k).nth(1).and_then(|r| r.split('"').nth(1)).unwrap_or("").to_string();
+                let get = |k: &str| {
+                    l.split(k)
+                        .nth(1)
+                        .and_then(|r| r.split('"').nth(1))
+                        .unwrap_or("")
+                        .to_string()
+                };
                 (get("stroke="), get("stroke-dasharray="))
             })
             .collect();
         let n = pairs.len();
         pairs.sort();
         pairs.dedup();
-        assert!(n >= 3, "{name}: {n} dashed limit lines in the impact-factor chart");
+        assert!(
+            n >= 3,
+            "{name}: {n} dashed limit lines in the impact-factor chart"
+        );
         assert_eq!(pairs.len(), n - 1, "{name}: limit lines share colour and dash: {pairs:?} (the legend sample repeats the first)");
     }
     // The spectra are of the history with its mean removed: no 0 Hz bin sets their scale.
@@ -505,7 +562,8 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
     let html = read(&a.join("bridges/S-19.4.html"));
     assert!(html
         .contains("Girder &#60;script&#62;alert(&#34;x&#34;)&#60;/script&#62; &#38; &#39;q&#39;"));
-    assert!(read(&a.join("report.html")).contains("Line speed upgrade &#60;b&#62;&#38;&#60;/b&#62; &#39;test&#39;"));
+    assert!(read(&a.join("report.html"))
+        .contains("Line speed upgrade &#60;b&#62;&#38;&#60;/b&#62; &#39;test&#39;"));
 
     // The PDF as a reader gets it.
     let pdf = a.join("report.pdf");
@@ -550,15 +608,29 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
     let first = pdf_text(&pdf, Some((1, 1)));
     for k in ["rule_id", "value", "limit"] {
         let v = g[k].as_str().unwrap();
-        assert!(first.contains(v), "first page lacks the governing {k} {v:?}: {first}");
+        assert!(
+            first.contains(v),
+            "first page lacks the governing {k} {v:?}: {first}"
+        );
     }
     // Chapters are bookmarks; nothing runs past the margins (the SHA-256 column did).
     let marks = bookmarks(&pdf);
-    for m in ["1. Executive summary", "3. Design basis", "3.6 Input caveats", "Appendix C. Reproducibility manifest"] {
-        assert!(marks.iter().any(|x| x == m), "no bookmark {m:?} in {marks:?}");
+    for m in [
+        "1. Executive summary",
+        "3. Design basis",
+        "3.6 Input caveats",
+        "Appendix C. Reproducibility manifest",
+    ] {
+        assert!(
+            marks.iter().any(|x| x == m),
+            "no bookmark {m:?} in {marks:?}"
+        );
     }
     assert!(marks.iter().any(|x| x.starts_with("S-19.4")), "{marks:?}");
-    assert!(!marks.iter().any(|x| x == "Identification"), "table headings bookmarked: {marks:?}");
+    assert!(
+        !marks.iter().any(|x| x == "Identification"),
+        "table headings bookmarked: {marks:?}"
+    );
     assert_no_text_beyond_the_margins(&pdf, 30.0);
     assert_no_heading_alone_at_a_page_foot(&pdf, &marks);
     // One PDF per bridge: its cover and chapter.
@@ -569,7 +641,11 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
         let first = pdf_text(&p, Some((1, 1)));
         assert!(first.contains(&format!("Bridge chapter: {id}")), "{first}");
         let all = pdf_text(&p, None);
-        assert!(!all.contains(if id == "S-19.4" { "S-31.9 —" } else { "S-19.4 —" }));
+        assert!(!all.contains(if id == "S-19.4" {
+            "S-31.9 —"
+        } else {
+            "S-19.4 —"
+        }));
     }
 }
 
@@ -595,7 +671,10 @@ fn html_prints_on_a4_with_page_numbers_and_nothing_overflows() {
         assert_a4(&info, page);
         let n = pages(&info);
         let text = pdf_text(&pdf, None);
-        assert!(text.contains(&format!("page 1 of {n}")), "{page}: no page numbers");
+        assert!(
+            text.contains(&format!("page 1 of {n}")),
+            "{page}: no page numbers"
+        );
         assert!(text.contains(&format!("page {n} of {n}")), "{page}");
         // Printed (9.5 pt, two-column grids), every word stays inside the 15 mm margins, no
         // heading is left alone at a page foot, and the sections below the first screen
@@ -637,9 +716,21 @@ fn html_prints_on_a4_with_page_numbers_and_nothing_overflows() {
 fn report_section_is_validated_with_file_line_and_key() {
     let src = read(&repo(FIXTURE));
     for (from, to, key) in [
-        ("revision = \"P02\"", "revision = \"P02 issued for construction\"", "report.revision"),
-        ("status = \"for checking\"", "status = \"  \"", "report.status"),
-        ("client = \"Test Railway Authority\"", "client = \"Test\\nRailway\"", "report.client"),
+        (
+            "revision = \"P02\"",
+            "revision = \"P02 issued for construction\"",
+            "report.revision",
+        ),
+        (
+            "status = \"for checking\"",
+            "status = \"  \"",
+            "report.status",
+        ),
+        (
+            "client = \"Test Railway Authority\"",
+            "client = \"Test\\nRailway\"",
+            "report.client",
+        ),
     ] {
         let bad = src.replace(from, to);
         assert_ne!(bad, src);
@@ -648,9 +739,15 @@ fn report_section_is_validated_with_file_line_and_key() {
             .unwrap_or_else(|| panic!("{to} accepted"))
             .to_string();
         assert!(e.starts_with("inv.toml:"), "names the file and line: {e}");
-        assert!(e.contains(key) && e.contains("expected one line of text"), "{e}");
+        assert!(
+            e.contains(key) && e.contains("expected one line of text"),
+            "{e}"
+        );
     }
-    let bad = src.replace("revision = \"P02\"", "revision = \"P02\"\nrevison = \"P03\"");
+    let bad = src.replace(
+        "revision = \"P02\"",
+        "revision = \"P02\"\nrevison = \"P03\"",
+    );
     let e = spancheck::model::inventory::parse(Path::new("inv.toml"), &bad)
         .err()
         .unwrap()
