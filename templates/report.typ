@@ -8,7 +8,8 @@
 #let fail-col = rgb("#b3261e")
 #let muted = rgb("#5f6368")
 #let line-col = rgb("#c0c4c9")
-#let verdict-col(v) = if v == "PASS" or v == "pass" { pass-col } else if v == "FAIL" or v == "fail" { fail-col } else { muted }
+#let oos-col = rgb("#9a6700")
+#let verdict-col(v) = if v == "PASS" or v == "pass" { pass-col } else if v == "FAIL" or v == "fail" { fail-col } else if v == "OUT OF SCOPE" or v == "out of scope" { oos-col } else { muted }
 #let field(label) = d.cover.fields.find(i => i.label == label).value
 #let docref = {
   let parts = ()
@@ -125,15 +126,17 @@
         let g = b.governing
         set text(9pt)
         kv((
-          ("Governing rule", [*#g.rule_id* (#g.rule_set; confidence #g.confidence)#if g.ties.len() > 0 [; tied with #g.ties.join(", ")]]),
-          ("Document, clause", [#g.document #g.clause]),
+          ("Governing rule", [*#g.rule_id* (rule set #g.rule_set; kind #g.kind; confidence #g.confidence)#if g.refined [ #text(fill: fail-col, weight: "bold")[· refined value of the solution check used]]]),
+          ("Document, edition, clause", [#g.document (#g.edition) #g.clause]),
           ("Value against limit", [*#g.value #g.relation #g.limit* (#g.quantity), utilisation #g.utilisation]),
           ("Speed, track, seed", [#g.speed, track #g.track, seed #g.seed]),
+        ) + (if g.ties.len() > 0 { (("Tied with", g.ties.join("; ")),) } else { () }) + (
           ("Limited by", g.limited_by),
+          ("Margin, limit and permissible speed", g.margin),
         ) + g.checks.map(i => (i.label, i.value)), width: 26%)
       }
       #if b.at_proposed_worst != none [
-        #text(8.5pt, fill: muted)[Highest utilisation at the proposed speed: #b.at_proposed_worst.]
+        #text(8.5pt, fill: muted)[Highest utilisation up to the margin × the proposed speed: #b.at_proposed_worst.]
       ]
     ],
   )
@@ -174,9 +177,62 @@
   #for f in b.figures [
     #figure(image(f.file, width: 100%), caption: f.caption)
   ]
-  === Verdicts at the proposed speed
-  #verdict-table(b.at_proposed, "Note")
-  === Worst case of each rule over the swept range
+  === Jurisdiction
+  #items(b.jurisdiction)
+  #let lsv(v) = [
+    === Verdict #v.which: #text(fill: verdict-col(v.verdict), v.verdict)
+    #text(8.5pt, fill: muted)[#v.speed; #v.checked.#if v.worst != none [ Worst governing utilisation: #v.worst.]]
+    #verdict-table(v.groups, "Note")
+  ]
+  #lsv(b.at_proposed)
+  #if b.at_current != none { lsv(b.at_current) }
+  #if b.side_by_side.len() > 0 [
+    === Side by side: decisions that do not set the verdict
+    #table(
+      columns: (auto, auto, auto, auto, auto, 1fr),
+      align: (left, right, right, left, left, left),
+      table.header([*Basis*], [*Limit (km/h)*], [*Permissible (km/h)*], [*Limited by*], [*At proposed*], [*Governing*]),
+      ..b.side_by_side.map(r => (r.basis, r.limit_kmh, r.permissible_kmh, r.limited_by, r.verdict, r.governing)).flatten()
+    )
+    #text(8pt, fill: muted)[Information only: none of these sets the permissible speed or the exit status.]
+  ]
+  #if b.screening.len() > 0 [
+    === Screening at the proposed speed
+    #table(
+      columns: (auto, auto, auto, auto, 1fr),
+      table.header([*Rule*], [*Set, clause*], [*Outcome*], [*Value vs limit*], [*Meaning*]),
+      ..b.screening.map(r => (r.rule_id, [#r.rule_set #r.clause], r.outcome, r.value, r.meaning)).flatten()
+    )
+    #text(8pt, fill: muted)[A screening rule says whether a further analysis or check is needed; it never fails a bridge.]
+  ]
+  #if b.solution_check.len() > 0 [
+    === Solution check
+    #table(
+      columns: (auto, 1fr, auto, auto, auto, auto, auto, 1fr),
+      align: (left, left, left, right, right, right, right, left),
+      table.header([*Case*], [*Speed, track*], [*Quantity*], [*Assessed*], [*dt/2 (Δ)*], [*h/2 (Δ)*], [*Tol. %*], [*Outcome*]),
+      ..b.solution_check.map(r => (r.case, [#r.at \ #text(fill: muted, r.resolution)], r.quantity, r.base, r.half_dt, r.half_h, r.tolerance,
+        text(fill: if r.converged { pass-col } else { fail-col }, r.outcome))).flatten()
+    )
+  ]
+  #let band-table(t) = [
+    #text(8.5pt, fill: muted)[#t.title.]
+    #table(
+      columns: (auto, auto, 1fr, auto, auto, auto, auto, auto, auto, auto, auto),
+      align: (right, right, left, right, left, right, right, right, right, right, right),
+      table.header([*km/h*], [*m/s*], [*Quantity*], [*Value*], [*Track*], [*Seed*], [*n*], [*min*], [*max*], [*mean*], [*sd*]),
+      ..t.rows.map(r => (r.speed_kmh, r.speed_m_per_s, r.quantity, if r.governing { strong(r.value) } else { r.value }, r.track, r.seed, r.n, r.min, r.max, r.mean, r.sd)).flatten()
+    )
+  ]
+  #if b.bands_proposed != none [
+    === Characteristic values at the proposed speed
+    #band-table(b.bands_proposed)
+  ]
+  #if b.bands_governing != none [
+    === The governing quantity over the seeds, per speed
+    #band-table(b.bands_governing)
+  ]
+  === Worst case of each rule over the assessed speeds
   #verdict-table(b.worst, "Where")
   #if b.not_applicable.len() > 0 [
     #text(8.5pt, fill: muted)[#b.not_applicable.len() rules of the applied rule sets apply at no swept speed of this bridge; Appendix B lists them once, with the reason.]
@@ -208,7 +264,7 @@
     #manifest()
   ]
 } else [
-  #cover(d.key_findings, d.bridges_failed == 0, d.cover.subtitle)
+  #cover(d.key_findings, d.bridges_failed + d.bridges_out_of_scope == 0, d.cover.subtitle)
   #pagebreak()
   #outline(title: [Contents], depth: 2)
   #pagebreak()
@@ -223,7 +279,7 @@
   ]
 
   = 2. Inventory
-  #text(fill: pass-col, weight: "bold")[#d.bridges_passed pass] · #text(fill: fail-col, weight: "bold")[#d.bridges_failed fail] at their proposed speed. Grouped by line, in chainage order; each bridge's chapter follows the design basis.
+  #text(fill: pass-col, weight: "bold")[#d.bridges_passed pass] · #text(fill: fail-col, weight: "bold")[#d.bridges_failed fail] · #text(fill: oos-col, weight: "bold")[#d.bridges_out_of_scope out of scope] at their proposed speed. Grouped by line, in chainage order; each bridge's chapter follows the design basis.
   #table(
     columns: (auto, 1fr, auto, auto, auto, auto, auto, 1.2fr, auto),
     align: (left, left, right, right, right, right, right, left, left),

@@ -234,62 +234,116 @@ pub(crate) fn design_basis(inp: &Inputs<'_>) -> DesignBasis {
 }
 
 fn codes(inp: &Inputs<'_>) -> Vec<CodeRow> {
-    let applied = &inp.results.settings.rule_sets;
-    inp.codes
+    let r = inp.results;
+    // The inventory's sets and any a bridge names for itself.
+    let role = |id: &str| {
+        let gov = r.settings.governing_rule_sets.iter().any(|x| x == id)
+            || r.bridges
+                .iter()
+                .any(|b| b.jurisdiction.governing_rule_sets.iter().any(|x| x == id));
+        let inf = r.settings.informative_rule_sets.iter().any(|x| x == id)
+            || r.bridges
+                .iter()
+                .any(|b| b.jurisdiction.informative_rule_sets.iter().any(|x| x == id));
+        match (gov, inf) {
+            (true, false) => Some("governs"),
+            (false, true) => Some("informative (comparison only)"),
+            (true, true) => Some("governs on some bridges, informative on others"),
+            (false, false) => None,
+        }
+    };
+    let mut rows: Vec<(u8, CodeRow)> = inp
+        .codes
         .sets
         .iter()
-        .filter(|s| applied.contains(&s.code.id))
-        .map(|s| {
+        .filter_map(|s| {
+            let role = role(&s.code.id)?;
             let count = |tag: &str| s.rules.iter().filter(|r| r.confidence.tag() == tag).count();
-            CodeRow {
-                id: s.code.id.clone(),
-                title: s.code.title.clone(),
-                document: s.code.document.clone(),
-                edition: s.code.edition.clone(),
-                role: "governs".into(),
-                rules: s.rules.len().to_string(),
-                confidence: ["V2", "V1", "U"]
-                    .iter()
-                    .filter(|t| count(t) > 0)
-                    .map(|t| format!("{t} {}", count(t)))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            }
+            let kinds: Vec<String> = crate::codes::Kind::ALL
+                .iter()
+                .filter_map(|k| {
+                    let n = s.rules.iter().filter(|r| r.kind == *k).count();
+                    (n > 0).then(|| format!("{} {n}", k.id()))
+                })
+                .collect();
+            Some((
+                u8::from(!role.starts_with("governs")),
+                CodeRow {
+                    id: s.code.id.clone(),
+                    title: s.code.title.clone(),
+                    document: s.code.document.clone(),
+                    edition: s.code.edition.clone(),
+                    role: role.into(),
+                    rules: format!("{} ({})", s.rules.len(), kinds.join(", ")),
+                    confidence: ["V2", "V1", "U"]
+                        .iter()
+                        .filter(|t| count(t) > 0)
+                        .map(|t| format!("{t} {}", count(t)))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                },
+            ))
         })
-        .collect()
+        .collect();
+    rows.sort_by_key(|(k, _)| *k);
+    rows.into_iter().map(|(_, c)| c).collect()
 }
 
-/// How these results decide (the rules of `src/assess.rs`, schema 2 of `results.json`).
+/// How these results decide (`src/compliance/`, `docs/assessment.md`, schema 3 of
+/// `results.json`), with this assessment's numbers.
 fn decision(inp: &Inputs<'_>) -> Vec<String> {
     let s = &inp.results.settings;
-    let over = if s.seeds.len() > 1 {
-        "track classes and irregularity seeds"
+    let margin = sig(s.speed_margin_factor);
+    let stat = if s.irregularity_class.is_some() {
+        format!(
+            "At every assessed speed each quantity is reduced over the {} irregularity seeds of \
+             each track class to a characteristic value ({}; EN 1990 Annex D Table D1 by \
+             default: mean + k_n·s), and the largest over the track classes is the value the \
+             rules see; its band (n, min, max, mean, sd) is reported with it.",
+            s.seeds.len(),
+            s.seed_statistic.word()
+        )
     } else {
-        "track classes"
+        "On smooth rail each quantity is the largest over the track classes.".to_string()
     };
     vec![
+        "Each rule has a kind. A limit (safety or serviceability) of a governing rule set \
+         fails the bridge; a comfort rule only where the inventory asks a comfort level; an \
+         environmental rule only where the inventory lets environmental criteria govern and \
+         names the receptor basis; a screening rule says whether further analysis is needed \
+         and never fails a bridge; an informative rule never does (docs/assessment.md §1)."
+            .into(),
+        "Governing rule sets set the verdict; informative rule sets are evaluated and shown \
+         side by side and never set the permissible speed or the exit status (§2)."
+            .into(),
+        "A governed quantity whose governing rules are all outside their range of validity at \
+         a speed is out of scope there, never a pass (§3)."
+            .into(),
+        stat,
+        "Two built-in governing limits apply at every speed: every run completes \
+         (SPANCHECK-RUN) and every wheel keeps contact on the bridge and its transitions \
+         (SPANCHECK-CONTACT); a run that lost contact supplies no number to any value or \
+         curve (§5)."
+            .into(),
         format!(
-            "At every swept speed each response quantity is enveloped over the {over} (the \
-             maximum; for wheel contact the minimum force), and every applicable rule of every \
-             rule set listed above is checked against it. Every listed rule set governs: \
-             these results do not separate governing from informative rule sets, nor safety \
-             limits from comfort, environmental or screening criteria, which all fail a bridge \
-             alike."
+            "The limit speed is the highest assessed speed up to which every assessed speed \
+             passes, bisected between the last passing and the first non-passing speed to {} \
+             km/h; what ended it (a failure, the end of a rule's validity, the end of the \
+             sweep) is stated per bridge (§4).",
+            sig(s.speed_resolution_kmh)
         ),
-        "Two built-in checks apply at every speed: every run completes (SPANCHECK-RUN) and \
-         every wheel keeps contact with the rail (SPANCHECK-CONTACT)."
-            .into(),
-        "A rule whose validity range excludes a speed, or whose site condition the bridge does \
-         not declare, does not apply there: it is neither a pass nor a failure, and the \
-         other rules decide that speed."
-            .into(),
-        "Maximum permissible speed: the highest swept speed up to which every applicable check \
-         passes at every swept speed. It is a point of the speed grid; the limit lies between \
-         it and the next swept speed. The governing rule is the failing check with the \
-         largest utilisation at the first failing speed."
-            .into(),
-        "A bridge passes when every check passes at every swept speed up to its proposed \
-         speed. No speed margin is applied above the proposed speed."
+        format!(
+            "Speed margin {margin} (EN 1991-2 §6.4.6.2(1)): a line speed V is permissible only \
+             if every assessed speed up to {margin} × V passes. The permissible line speed is \
+             the limit speed / {margin}; the verdict at the proposed (and the current) speed is \
+             pass exactly when {margin} × V is at most the limit speed, fail when a governing \
+             rule fails below it, else out of scope (§4)."
+        ),
+        "The governing case is the governing rule with the largest utilisation at the first \
+         failing speed, the rule whose validity ended, or at the end of the sweep the rule \
+         closest to its limit; tied rules are all listed (§6). Its case is re-run with half \
+         the time step and half the element length (the solution check); where a value moves \
+         by more than the tolerance the refined value is used and the case is flagged."
             .into(),
     ]
 }
@@ -335,23 +389,84 @@ fn settings(inp: &Inputs<'_>) -> Vec<Item> {
         ),
         Item::new(
             "Statistic over irregularity samples",
-            if s.irregularity_class.is_some() && s.seeds.len() > 1 {
-                "the maximum over the samples"
+            if s.irregularity_class.is_some() {
+                format!(
+                    "{} over {} seed{} per speed and track class",
+                    s.seed_statistic.word(),
+                    s.seeds.len(),
+                    if s.seeds.len() == 1 { "" } else { "s" }
+                )
             } else {
-                "none (one sample)"
+                "none (smooth rail)".into()
             },
         ),
-        Item::new("Speed margin", "none: the proposed speed itself"),
-        Item::new("Rule sets", s.rule_sets.join(", ")),
         Item::new(
-            "Time integration",
+            "Speed margin",
             format!(
-                "Newmark β = {}, γ = {}, Δt = {} s",
-                sig(s.newmark_beta),
-                sig(s.newmark_gamma),
-                sig(s.dt_s)
+                "{} × the line speed (EN 1991-2 §6.4.6.2(1)); limit speed bisected to {} km/h",
+                sig(s.speed_margin_factor),
+                sig(s.speed_resolution_kmh)
             ),
         ),
+        Item::new("Governing rule sets", s.governing_rule_sets.join(", ")),
+        Item::new(
+            "Informative rule sets (comparison only)",
+            s.informative_rule_sets.join(", "),
+        ),
+        Item::new(
+            "Solution check",
+            match inp
+                .results
+                .bridges
+                .iter()
+                .find_map(|b| b.solution_check.first())
+            {
+                Some(c) => format!(
+                    "governing and proposed-speed cases re-run with dt/2 and h/2; tolerance {} % \
+                     on the relative change",
+                    sig(c.tolerance * 100.0)
+                ),
+                None => "not in these results".into(),
+            },
+        ),
+        Item::new(
+            "Comfort window",
+            format!(
+                "each coach while it is on the bridge ± {} m (comfort_window_extension_m); the \
+                 worst coach is reported",
+                sig(crate::metrics::COMFORT_WINDOW_EXTENSION_M)
+            ),
+        ),
+        Item::new(
+            "Wheel-unloading window",
+            format!(
+                "each wheelset while it is on the bridge or within {} m of a bearing (the \
+                 transitions); the plain track beyond is a track finding, not the bridge's",
+                sig(crate::solver::record::BRIDGE_TRANSITION_M)
+            ),
+        ),
+        Item::new("Time integration", {
+            let dts = inp
+                .results
+                .bridges
+                .iter()
+                .flat_map(|b| b.runs.iter().map(|r| r.dt_s))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(x), b.max(x))
+                });
+            format!(
+                "Newmark β = {}, γ = {}; Δt ≤ {} s, per run by the time-step rule (20 \
+                     samples a period of the highest frequency that matters){}",
+                sig(s.newmark_beta),
+                sig(s.newmark_gamma),
+                sig(s.dt_s),
+                if dts.0.is_finite() {
+                    format!("; the runs used {}–{} s", sig(dts.0), sig(dts.1))
+                } else {
+                    String::new()
+                }
+            )
+        }),
         Item::new(
             "Approach length",
             format!("{} m each side", sig(s.approach_length_m)),
@@ -403,7 +518,7 @@ fn model(inp: &Inputs<'_>) -> Vec<Item> {
             match s.irregularity_class {
                 Some(c) => format!(
                     "FRA class {c} vertical profile synthesised by spectral representation, \
-                     wavelengths 1–80 m, the PSD read as one-sided; one profile per seed (§7)"
+                     wavelengths 1.524–304.8 m, the PSD read as one-sided; one profile per seed (§7)"
                 ),
                 None => "smooth rail".into(),
             },
@@ -412,15 +527,21 @@ fn model(inp: &Inputs<'_>) -> Vec<Item> {
             "Solution",
             format!(
                 "direct coupling of structure and vehicles in one linear system per step, \
-                 Newmark-β with Δt = {} s (§8)",
+                 Newmark-β with Δt at most {} s, set per run by the time-step rule (§8)",
                 sig(s.dt_s)
             ),
         ),
         Item::new(
             "Response quantities",
-            "impact factor against the exact static deflection of the same train on the same \
-             structure (§9); deck acceleration, vibration levels and ride indices from the \
-             midspan and carbody histories of the whole run (§10)",
+            format!(
+                "impact factor against the exact static deflection of the same train on the \
+                 same structure (§9); EN 1990 A2 deck acceleration over every deck node; ride \
+                 indices per coach over its window on the bridge ± {} m; wheel unloading per \
+                 wheelset on the bridge and within {} m of a bearing; environmental levels of \
+                 the deck at midspan with the standards' 1-s running windows (§10)",
+                sig(crate::metrics::COMFORT_WINDOW_EXTENSION_M),
+                sig(crate::solver::record::BRIDGE_TRANSITION_M)
+            ),
         ),
     ]
 }
@@ -433,7 +554,8 @@ const ASSUMPTIONS: [&str; 6] = [
     "Rigid carbodies; linear suspensions.",
     "Linear, bilateral wheel–rail contact: results after a wheel loses contact are not \
      physical; such runs are marked wherever they appear.",
-    "Deck responses are taken at midspan.",
+    "The impact factor and the environmental levels are taken at midspan; the EN 1990 A2 deck \
+     acceleration over every deck node.",
     "Environmental criteria (GB 10070, FTA, ISO 2631-1) are applied to the deck's own \
      vibration, a conservative stand-in for a receptor: no transmission path is modelled.",
 ];
@@ -442,13 +564,14 @@ const ASSUMPTIONS: [&str; 6] = [
 const LIMITATIONS: [&str; 5] = [
     "Each irregularity seed is one random profile; with few seeds a result can depend on the \
      realisation more than on the bridge (docs/sensitivity.md).",
-    "Every metric is taken over the whole run (approach, crossing, free-vibration tail): \
-     RMS-based values (ISO 2631 a_w, GB 10070 VLz, Sperling Wz) depend on the modelled length.",
+    "Comfort values are taken over each coach's comfort window (the bridge and a stated \
+     length either side; see the settings), not over a journey: they describe the crossing, not a ride quality of the line.",
     "Frequencies and damping are those of the bare span; the rails' mass lowers the loaded f1 \
      by about 1 %.",
     "Rule tables are not complete: FTA criterion curves below 4 Hz, and the EN 1990 deflection, \
      twist and lateral limits, are not encoded.",
-    "The deck acceleration is taken at midspan, where mode 2 has a node.",
+    "Wheel unloading is that of a 2-D model with one rail line: no cross-level, cant or \
+     lateral effects (docs/wheel-unloading.md).",
 ];
 
 fn bridge_rows(inp: &Inputs<'_>) -> Vec<BridgeRow> {
@@ -765,9 +888,9 @@ pub(crate) fn caveats(inp: &Inputs<'_>) -> Vec<Caveat> {
             topic: "rules whose validity ends inside the sweep".into(),
             subject: "Rule validity".into(),
             text: format!(
-                "Above the end of its validity range a rule does not apply, and the speeds \
-                 there are decided by the other rules; it is not a pass. Within the swept range \
-                 (to {} km/h) this concerns: {}.",
+                "Above the end of its validity range a rule cannot be evaluated: where it was \
+                 the only governing rule of its quantity, the speeds there are out of scope, \
+                 never a pass. Within the swept range (to {} km/h) this concerns: {}.",
                 fixed(vmax, 1),
                 ends.join(", ")
             ),
@@ -776,13 +899,14 @@ pub(crate) fn caveats(inp: &Inputs<'_>) -> Vec<Caveat> {
     // Governing rules of confidence U.
     let mut weak: Vec<(String, Vec<String>)> = Vec::new();
     for b in &r.bridges {
-        let Some(g) = b.governing_rule.as_deref() else {
+        let Some(g) = b.governing.as_ref() else {
             continue;
         };
-        if inp.codes.rule(g).is_some_and(|x| x.confidence.tag() == "U") {
-            match weak.iter_mut().find(|w| w.0 == g) {
+        if g.rule.confidence.is_some_and(|c| c.tag() == "U") {
+            let id = &g.rule.rule_id;
+            match weak.iter_mut().find(|w| &w.0 == id) {
                 Some(w) => w.1.push(b.id.clone()),
-                None => weak.push((g.to_string(), vec![b.id.clone()])),
+                None => weak.push((id.clone(), vec![b.id.clone()])),
             }
         }
     }

@@ -45,7 +45,7 @@ fn metric_of(run: &RunResult, key: &str) -> Option<f64> {
         "impact_factor" => run.impact_factor,
         "deck_acceleration_filtered_m_per_s2" => m.map(|m| m.deck_acceleration_filtered_m_per_s2),
         "sperling_wz" => m.and_then(|m| m.sperling_wz),
-        "iso2631_wk_level_db" => m.map(|m| m.iso2631_wk_level_db),
+        "iso2631_wk_level_db" => m.and_then(|m| m.iso2631_wk_level_db),
         "gb10070_vlz_db" => m.map(|m| m.gb10070_vlz_db),
         _ => None,
     }
@@ -114,7 +114,7 @@ fn per_track(b: &BridgeResult, tracks: &[String], key: &str, scale: f64) -> (Vec
 }
 
 /// Limit curves of every applied rule checking one of `q`: the limit at each swept speed
-/// where the rule applied. Rules whose limits coincide at every speed are merged into one
+/// where the rule applied; "(info)" after the id of a rule that cannot set the verdict. Rules whose limits coincide at every speed are merged into one
 /// curve labelled with all their ids.
 fn limit_curves(codes: &Codes, b: &BridgeResult, q: &[Quantity]) -> Vec<Curve> {
     let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
@@ -128,8 +128,15 @@ fn limit_curves(codes: &Codes, b: &BridgeResult, q: &[Quantity]) -> Vec<Curve> {
                 continue;
             }
             if let Some(l) = v.limit {
+                // A rule that cannot set this bridge's verdict (an informative set, or a
+                // comfort or environmental rule that does not govern) is labelled so.
+                let label = if v.governs {
+                    v.rule_id.clone()
+                } else {
+                    format!("{} (info)", v.rule_id)
+                };
                 let i = *index.entry(v.rule_id.clone()).or_insert_with(|| {
-                    curves.push((v.rule_id.clone(), Vec::new()));
+                    curves.push((label, Vec::new()));
                     curves.len() - 1
                 });
                 curves[i].1.push((sv.speed_m_per_s, l));
@@ -304,7 +311,6 @@ pub(crate) fn bridge_figures(
     for (key, what, name) in cases {
         let (run, resp) = crate::assess::rerun(
             inp.inventory,
-            codes,
             inp.overrides,
             &b.id,
             &key.track,
@@ -439,7 +445,7 @@ pub(crate) fn bridge_figures(
     imp.extend(limit_curves(codes, b, &[Quantity::ImpactFactor]));
     push(
         "impact",
-        format!("Impact factor I = (d_dyn − d_sta)/d_sta versus speed against the applied code limits, dashed and labelled; limits that coincide are drawn once with every rule id (seed Fig. 10). {marks}"),
+        format!("Impact factor I = (d_dyn − d_sta)/d_sta versus speed against the applied code limits, dashed and labelled (\"(info)\": a rule of an informative set, or one that does not govern this bridge); limits that coincide are drawn once with every rule id (seed Fig. 10). {marks}"),
         &speed_chart(
             format!("{} — impact factor", b.id),
             "impact factor I (-)",

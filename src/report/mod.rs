@@ -61,7 +61,10 @@ use crate::model::{Inventory, Signoff};
 pub use basis::{
     Caveat, CodeRow, DesignBasis, SeedComparison, Table5Row, Table6Row, TrackRow, TrainRow,
 };
-pub use chapter::{BridgeSection, GoverningCase, ResonanceRow, RunRow, VerdictGroup, VerdictRow};
+pub use chapter::{
+    governing_text, BandRow, BandTable, BridgeSection, GoverningCase, LineSpeedVerdict,
+    ResonanceRow, RunRow, ScreeningRow, SideRow, SolutionRow, VerdictGroup, VerdictRow,
+};
 pub use summary::SummaryRow;
 
 /// Everything a report shows.
@@ -85,6 +88,8 @@ pub struct ReportData {
     pub bridges_passed: usize,
     /// Bridges failing at their proposed speed.
     pub bridges_failed: usize,
+    /// Bridges whose proposed speed the governing rules cannot certify.
+    pub bridges_out_of_scope: usize,
     /// Bridges set aside as invalid (`--keep-going`).
     pub invalid_bridges: Vec<String>,
     /// The lines of the inventory, in order of first appearance ("" for bridges without one).
@@ -314,6 +319,7 @@ pub fn build(inp: &Inputs<'_>) -> Result<ReportData> {
         bridges_total: r.bridges.len(),
         bridges_passed: r.bridges_passed,
         bridges_failed: r.bridges_failed,
+        bridges_out_of_scope: r.bridges_out_of_scope,
         invalid_bridges: r.invalid_bridges.clone(),
         lines,
         summary: summary_rows,

@@ -13,8 +13,10 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::{fixed, BridgeSection, DesignBasis, Inputs};
+use super::chapter::{verdict_class, verdict_word};
+use super::{fixed, sig, BridgeSection, DesignBasis, Inputs};
 use crate::assess::{AssessResults, BridgeResult};
+use crate::compliance::{LimitedBy, Verdict};
 
 /// Most bridges named in one sentence of the executive summary.
 pub const MAX_NAMED: usize = 10;
@@ -46,8 +48,12 @@ pub struct SummaryRow {
     pub governing_rule: String,
     /// The governing value against its limit and the speed, in short.
     pub governing: String,
-    /// "PASS" / "FAIL".
+    /// "PASS", "FAIL", "OUT OF SCOPE".
     pub verdict: String,
+    /// `pass`, `fail`, `oos`.
+    pub verdict_class: String,
+    /// Limit speed, km/h ("none" when the lowest assessed speed does not pass).
+    pub limit_kmh: String,
     /// True when it passes.
     pub pass: bool,
     /// True for the first row of its line (a group heading goes above it).
@@ -73,7 +79,7 @@ pub(crate) fn rows(r: &AssessResults, bridges: &[BridgeSection]) -> (Vec<Summary
             let line = b.line.clone().unwrap_or_default();
             let li = lines.iter().position(|l| *l == line).unwrap_or(0);
             let governing = s.governing.as_ref().map_or_else(
-                || "every check passes in the swept range".into(),
+                || "no governing case".into(),
                 |g| format!("{} {} {} at {}", g.value, g.relation, g.limit, g.speed),
             );
             (
@@ -93,10 +99,17 @@ pub(crate) fn rows(r: &AssessResults, bridges: &[BridgeSection]) -> (Vec<Summary
                     permissible_kmh: b
                         .permissible_speed_kmh
                         .map_or_else(|| "none".into(), |v| fixed(v, 1)),
-                    governing_rule: b.governing_rule.clone().unwrap_or_else(|| "-".into()),
+                    governing_rule: b
+                        .governing
+                        .as_ref()
+                        .map_or_else(|| "-".into(), |g| g.rule.rule_id.clone()),
                     governing,
-                    verdict: b.verdict.to_uppercase(),
-                    pass: b.verdict == "pass",
+                    verdict: verdict_word(b.verdict).into(),
+                    verdict_class: verdict_class(b.verdict).into(),
+                    limit_kmh: b
+                        .limit_speed_kmh
+                        .map_or_else(|| "none".into(), |v| fixed(v, 1)),
+                    pass: b.verdict == Verdict::Pass,
                     new_group: false,
                 },
             )
@@ -127,24 +140,13 @@ fn plural(n: usize, one: &str, many: &str) -> String {
     format!("{n} {}", if n == 1 { one } else { many })
 }
 
-/// The next swept speed above the permissible speed (where the governing check fails).
-fn next_speed(b: &BridgeResult) -> Option<f64> {
-    b.speeds
-        .iter()
-        .map(|s| s.speed_m_per_s)
-        .filter(|v| b.permissible_speed_m_per_s.is_none_or(|p| *v > p))
-        .find(|v| {
-            b.speeds
-                .iter()
-                .any(|s| s.speed_m_per_s == *v && !s.all_pass)
-        })
-}
-
 /// The cover's key findings (see [`super::ReportData::key_findings`]).
 pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<String> {
     let n = r.bridges.len();
-    let failed = r.bridges.iter().filter(|b| b.verdict != "pass").count();
-    let mut out = vec![if failed == 0 {
+    let failed = r.bridges_failed;
+    let oos = r.bridges_out_of_scope;
+    let not_passing = failed + oos;
+    let mut out = vec![if not_passing == 0 {
         format!(
             "{} at {} proposed speed.",
             if n == 1 {
@@ -155,11 +157,21 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
             if n == 1 { "its" } else { "their" }
         )
     } else {
+        let mut parts = Vec::new();
+        if failed > 0 {
+            parts.push(format!(
+                "{failed} fail{}",
+                if failed == 1 { "s" } else { "" }
+            ));
+        }
+        if oos > 0 {
+            parts.push(format!("{oos} cannot be certified (out of scope)"));
+        }
         format!(
-            "{failed} of {n} bridge{} fail{} at {} proposed speed.",
-            if n == 1 { "" } else { "s" },
-            if failed == 1 { "s" } else { "" },
-            if failed == 1 { "its" } else { "their" }
+            "Of {}, {} at {} proposed speed.",
+            plural(n, "bridge", "bridges"),
+            parts.join(" and "),
+            if n == 1 { "its" } else { "their" }
         )
     }];
     let margin = |b: &BridgeResult| {
@@ -168,11 +180,11 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
     let mut order: Vec<&BridgeResult> = r
         .bridges
         .iter()
-        .filter(|b| failed == 0 || b.verdict != "pass")
-        .filter(|b| b.governing_rule.is_some())
+        .filter(|b| not_passing == 0 || b.verdict != Verdict::Pass)
+        .filter(|b| b.governing.is_some())
         .collect();
     order.sort_by(|a, c| margin(a).total_cmp(&margin(c)).then(a.id.cmp(&c.id)));
-    if failed == 0 {
+    if not_passing == 0 {
         order.truncate(1);
     }
     for b in order.iter().take(MAX_NAMED) {
@@ -184,24 +196,45 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
             continue;
         };
         out.push(format!(
-            "{}{}: {} against the proposed {} km/h, governed by {}.",
-            if failed == 0 { "Smallest margin, " } else { "" },
+            "{}{}: {} against the proposed {} km/h; governed by {}{}.",
+            if not_passing == 0 {
+                "Smallest margin, "
+            } else {
+                ""
+            },
             b.id,
             b.permissible_speed_kmh.map_or_else(
-                || "no swept speed passes".to_string(),
+                || "no permissible speed".to_string(),
                 |p| format!("permissible {} km/h", fixed(p, 1))
             ),
             fixed(b.proposed_speed_kmh, 1),
-            g.short
+            g.short,
+            if g.refined {
+                " (refined value of the solution check)"
+            } else {
+                ""
+            }
         ));
     }
-    if failed > MAX_NAMED {
+    if not_passing > MAX_NAMED {
         out.push(format!(
-            "… and {} more failing bridges (see the inventory table).",
-            failed - MAX_NAMED
+            "… and {} more bridges that do not pass (see the inventory table).",
+            not_passing - MAX_NAMED
         ));
     }
     out
+}
+
+/// "failure", "the end of RULE's range of validity", "the end of the sweep".
+fn limited_short(b: &BridgeResult) -> String {
+    match b.permissible_speed_limited_by {
+        LimitedBy::Failure => "a failure".into(),
+        LimitedBy::Validity => b.governing.as_ref().map_or_else(
+            || "the end of a governing rule's validity".into(),
+            |g| format!("the end of {}'s range of validity", g.rule.rule_id),
+        ),
+        LimitedBy::EndOfSweep => "the end of the sweep".into(),
+    }
 }
 
 /// The executive summary's sentences and the recommended restrictions.
@@ -214,6 +247,7 @@ pub(crate) fn executive_summary(
     let r = inp.results;
     let s = &r.settings;
     let n = r.bridges.len();
+    let margin = s.speed_margin_factor;
     let mut out = Vec::new();
     let lines: Vec<&str> = {
         let mut l: Vec<&str> = r.bridges.iter().filter_map(|b| b.line.as_deref()).collect();
@@ -236,10 +270,17 @@ pub(crate) fn executive_summary(
             fixed(pmax, 0)
         )
     };
+    let list = |v: &[String]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
     out.push(format!(
         "This report assesses {}{} for {proposed_text}: each was simulated with the train {} \
-         crossing it at speeds from {} to {} km/h on track class{} {}, and its responses were \
-         checked against the rule sets {}.",
+         crossing it at speeds from {} to {} km/h on track class{} {}{}. The rule sets {} govern \
+         the verdict; {} are shown beside it for comparison only.",
         plural(n, "bridge", "bridges"),
         if lines.is_empty() {
             String::new()
@@ -251,17 +292,41 @@ pub(crate) fn executive_summary(
         fixed(s.speed_max_m_per_s * 3.6, 1),
         if s.tracks.len() == 1 { "" } else { "es" },
         s.tracks.join(", "),
-        s.rule_sets.join(", ")
+        match s.irregularity_class {
+            Some(c) => format!(
+                ", FRA irregularity class {c} with {} (statistic {})",
+                plural(s.seeds.len(), "seed", "seeds"),
+                s.seed_statistic.word()
+            ),
+            None => ", smooth rail".into(),
+        },
+        list(&s.governing_rule_sets),
+        list(&s.informative_rule_sets)
     ));
-    let failing: Vec<&BridgeResult> = r.bridges.iter().filter(|b| b.verdict != "pass").collect();
+    out.push(format!(
+        "A line speed is permissible only if every speed up to {} × it passes (EN 1991-2 \
+         §6.4.6.2(1)); the limit speed of each bridge is bisected to {} km/h.",
+        sig(margin),
+        sig(s.speed_resolution_kmh)
+    ));
     let section = |id: &str| bridges.iter().find(|x| x.id == id);
-    if failing.is_empty() {
+    let failing: Vec<&BridgeResult> = r
+        .bridges
+        .iter()
+        .filter(|b| b.verdict == Verdict::Fail)
+        .collect();
+    let oos: Vec<&BridgeResult> = r
+        .bridges
+        .iter()
+        .filter(|b| b.verdict == Verdict::OutOfScope)
+        .collect();
+    if failing.is_empty() && oos.is_empty() {
         out.push(format!(
             "{} at {}.",
             if n == 1 {
-                "The bridge passes every check".to_string()
+                "The bridge passes every governing check".to_string()
             } else {
-                format!("All {n} bridges pass every check")
+                format!("All {n} bridges pass every governing check")
             },
             if pmin == pmax {
                 format!("the proposed {} km/h", fixed(pmin, 0))
@@ -269,41 +334,72 @@ pub(crate) fn executive_summary(
                 "their proposed speeds".to_string()
             }
         ));
-    } else {
-        let ids: Vec<String> = failing.iter().map(|b| b.id.clone()).collect();
+    }
+    let ids = |v: &[&BridgeResult]| v.iter().map(|b| b.id.clone()).collect::<Vec<_>>();
+    if !failing.is_empty() {
         out.push(format!(
-            "{} of {n} fail at {}: {}.",
+            "{} of {n} fail{} at {}: {}.",
             plural(failing.len(), "bridge", "bridges"),
+            if failing.len() == 1 { "s" } else { "" },
             if failing.len() == 1 {
                 "its proposed speed"
             } else {
                 "their proposed speeds"
             },
-            names(&ids)
+            names(&ids(&failing))
         ));
-        for b in failing.iter().take(MAX_NAMED) {
-            let gov = section(&b.id).and_then(|x| x.governing.as_ref());
-            out.push(format!(
-                "{} can take {} against the proposed {} km/h{}",
-                b.id,
-                b.permissible_speed_kmh.map_or_else(
-                    || "no swept speed".to_string(),
-                    |p| format!("{} km/h", fixed(p, 1))
+    }
+    if !oos.is_empty() {
+        out.push(format!(
+            "{} of {n} cannot be certified at {} proposed speed: {}. No governing rule fails \
+             there, but the governing rules do not cover every speed up to {} × the proposed \
+             speed (a rule's range of validity ends, or the sweep ends).",
+            plural(oos.len(), "bridge", "bridges"),
+            if oos.len() == 1 { "its" } else { "their" },
+            names(&ids(&oos)),
+            sig(margin)
+        ));
+    }
+    for b in failing.iter().chain(&oos).take(MAX_NAMED) {
+        let gov = section(&b.id).and_then(|x| x.governing.as_ref());
+        out.push(format!(
+            "{} can take {} against the proposed {} km/h{}",
+            b.id,
+            match (b.permissible_speed_kmh, b.limit_speed_kmh) {
+                (Some(p), Some(l)) => format!(
+                    "{} km/h (limit speed {} km/h over the margin {}, set by {})",
+                    fixed(p, 1),
+                    fixed(l, 1),
+                    sig(margin),
+                    limited_short(b)
                 ),
-                fixed(b.proposed_speed_kmh, 1),
-                gov.map_or_else(
-                    || ".".to_string(),
-                    |g| format!("; governed by {}.", g.short)
+                _ => "no speed of the sweep".to_string(),
+            },
+            fixed(b.proposed_speed_kmh, 1),
+            gov.map_or_else(
+                || ".".to_string(),
+                |g| format!(
+                    "; governed by {}{}.",
+                    g.short,
+                    if g.refined {
+                        " (the refined value of the solution check)"
+                    } else {
+                        ""
+                    }
                 )
-            ));
-        }
+            )
+        ));
     }
     // The others: their permissible speeds and what sets them.
-    let passing: Vec<&BridgeResult> = r.bridges.iter().filter(|b| b.verdict == "pass").collect();
+    let passing: Vec<&BridgeResult> = r
+        .bridges
+        .iter()
+        .filter(|b| b.verdict == Verdict::Pass)
+        .collect();
     if !passing.is_empty() {
         let limited: Vec<&&BridgeResult> = passing
             .iter()
-            .filter(|b| b.governing_rule.is_some())
+            .filter(|b| b.permissible_speed_limited_by != LimitedBy::EndOfSweep)
             .collect();
         if !limited.is_empty() {
             let worst = limited
@@ -323,25 +419,28 @@ pub(crate) fn executive_summary(
                     )
                 })
                 .unwrap_or_default();
-            let list: Vec<String> = limited
+            let items: Vec<String> = limited
                 .iter()
                 .take(MAX_NAMED)
                 .map(|b| {
                     format!(
-                        "{} {} km/h ({})",
+                        "{} {} km/h ({}, {})",
                         b.id,
                         b.permissible_speed_kmh
                             .map_or_else(|| "-".into(), |p| fixed(p, 1)),
-                        b.governing_rule.as_deref().unwrap_or("-")
+                        b.governing
+                            .as_ref()
+                            .map_or("-", |g| g.rule.rule_id.as_str()),
+                        limited_short(b)
                     )
                 })
                 .collect();
             out.push(format!(
-                "The permissible speed{} of the passing bridge{} {} set by a check failing above it: {}{}.{worst}",
+                "The permissible line speed{} of the passing bridge{} {}: {}{}.{worst}",
                 if limited.len() == 1 { "" } else { "s" },
                 if limited.len() == 1 { "" } else { "s" },
                 if limited.len() == 1 { "is" } else { "are" },
-                list.join(", "),
+                items.join(", "),
                 if limited.len() > MAX_NAMED {
                     format!(" and {} more (see the table)", limited.len() - MAX_NAMED)
                 } else {
@@ -351,18 +450,19 @@ pub(crate) fn executive_summary(
         }
         let free: Vec<String> = passing
             .iter()
-            .filter(|b| b.governing_rule.is_none())
+            .filter(|b| b.permissible_speed_limited_by == LimitedBy::EndOfSweep)
             .map(|b| b.id.clone())
             .collect();
         if !free.is_empty() {
             out.push(format!(
-                "For {} every check passes up to the end of the sweep, {} km/h: {}.",
+                "For {} every assessed speed passes up to the end of the sweep, {} km/h: {} \
+                 the end of the sweep over the margin, not a limit of the bridge.",
                 names(&free),
                 fixed(s.speed_max_m_per_s * 3.6, 0),
                 if free.len() == 1 {
-                    "its permissible speed is not limited within the swept range"
+                    "its permissible speed is"
                 } else {
-                    "their permissible speeds are not limited within the swept range"
+                    "their permissible speeds are"
                 }
             ));
         }
@@ -370,8 +470,10 @@ pub(crate) fn executive_summary(
     // What governs, counted.
     let mut governing: BTreeMap<&str, usize> = BTreeMap::new();
     for b in &r.bridges {
-        if let Some(g) = b.governing_rule.as_deref() {
-            *governing.entry(g).or_default() += 1;
+        if let Some(g) = &b.governing {
+            if g.cause != LimitedBy::EndOfSweep {
+                *governing.entry(g.rule.rule_id.as_str()).or_default() += 1;
+            }
         }
     }
     if governing.len() > 1 || (n > 1 && !governing.is_empty()) {
@@ -384,6 +486,37 @@ pub(crate) fn executive_summary(
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
+    }
+    // The solution check.
+    let checked: Vec<&BridgeResult> = r
+        .bridges
+        .iter()
+        .filter(|b| !b.solution_check.is_empty())
+        .collect();
+    if !checked.is_empty() {
+        let refined: Vec<String> = checked
+            .iter()
+            .filter(|b| b.solution_check.iter().any(|c| !c.converged))
+            .map(|b| b.id.clone())
+            .collect();
+        let tol = checked[0].solution_check[0].tolerance;
+        out.push(if refined.is_empty() {
+            format!(
+                "The governing and proposed-speed cases of {} were re-run with half the time \
+                 step and half the element length: every value changed by at most {} %.",
+                plural(checked.len(), "bridge", "bridges"),
+                sig(tol * 100.0)
+            )
+        } else {
+            format!(
+                "The governing and proposed-speed cases of {} were re-run with half the time \
+                 step and half the element length; for {} a value changed by more than {} % \
+                 and the refined value is the one used in the verdict.",
+                plural(checked.len(), "bridge", "bridges"),
+                names(&refined),
+                sig(tol * 100.0)
+            )
+        });
     }
     if !basis.caveats.is_empty() {
         let mut topics: Vec<&str> = Vec::new();
@@ -401,23 +534,29 @@ pub(crate) fn executive_summary(
     }
     // Recommended restrictions.
     let mut rec = Vec::new();
-    for b in &failing {
-        let next = next_speed(b);
-        rec.push(match b.permissible_speed_kmh {
-            Some(p) => format!(
-                "{}: restrict the line speed over the bridge to at most {} km/h, the highest \
-                 swept speed at which every check passes{}, or strengthen or re-assess the \
-                 bridge for the proposed {} km/h.",
+    for b in failing.iter().chain(&oos) {
+        rec.push(match (b.permissible_speed_kmh, b.limit_speed_kmh) {
+            (Some(p), Some(l)) => format!(
+                "{}: restrict the line speed over the bridge to at most {} km/h (the limit \
+                 speed {} km/h{} over the margin {}; set by {}), or {} for the proposed {} km/h.",
                 b.id,
                 fixed(p, 1),
-                next.map_or_else(String::new, |v| format!(
-                    " (the next swept speed, {} km/h, fails)",
-                    fixed(v * 3.6, 1)
-                )),
+                fixed(l, 1),
+                match b.limit_resolution_kmh {
+                    Some(x) if x > 0.0 => format!(", known to {} km/h", sig(x)),
+                    _ => String::new(),
+                },
+                sig(margin),
+                limited_short(b),
+                if b.verdict == Verdict::OutOfScope {
+                    "assess it against a governing rule set valid at those speeds"
+                } else {
+                    "strengthen or re-assess the bridge"
+                },
                 fixed(b.proposed_speed_kmh, 1)
             ),
-            None => format!(
-                "{}: no swept speed passes (the lowest, {} km/h, fails): the bridge cannot be \
+            _ => format!(
+                "{}: the lowest assessed speed, {} km/h, does not pass: the bridge cannot be \
                  cleared for this train on this analysis; it needs strengthening or a detailed \
                  re-assessment.",
                 b.id,

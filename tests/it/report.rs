@@ -305,6 +305,137 @@ fn bridge_pages(out: &Path) -> Vec<(String, String)> {
     v
 }
 
+/// Issue 26 on schema 3: every bridge's governing case, verdicts at the proposed and current
+/// speeds, side-by-side decisions, bands and solution check reach the report from
+/// `results.json` unchanged, out-of-scope rules are never shown as passes, and informative
+/// rules are never in a governing group.
+fn schema3_is_shown_whole(
+    results: &spancheck::assess::AssessResults,
+    data: &spancheck::report::ReportData,
+    pages: &[(String, String)],
+) {
+    use spancheck::compliance::{Role, RuleStatus};
+    for ((r, b), (name, page)) in results.bridges.iter().zip(&data.bridges).zip(pages) {
+        let word = |v: spancheck::compliance::Verdict| match v {
+            spancheck::compliance::Verdict::Pass => "PASS",
+            spancheck::compliance::Verdict::Fail => "FAIL",
+            spancheck::compliance::Verdict::OutOfScope => "OUT OF SCOPE",
+        };
+        assert_eq!(b.verdict, word(r.verdict), "{name}");
+        assert_eq!(
+            b.at_proposed.verdict,
+            word(r.at_proposed_speed.verdict),
+            "{name}"
+        );
+        assert_eq!(
+            b.at_current.as_ref().map(|c| c.verdict.as_str()),
+            r.at_current_speed.as_ref().map(|c| word(c.verdict)),
+            "{name}"
+        );
+        // The governing case whole, on the page's first screen (the headline box).
+        let gr = r.governing.as_ref().expect("a governing case");
+        let g = b.governing.as_ref().unwrap();
+        let head = &page[..page.find("<h3>Identification</h3>").unwrap()];
+        for needle in [
+            &gr.rule.rule_id,
+            &gr.rule.rule_set,
+            &gr.rule.document,
+            &gr.rule.edition,
+            &gr.rule.clause,
+            &g.kind,
+            &g.confidence,
+            &g.utilisation,
+            &g.speed,
+            &g.limited_by,
+        ] {
+            assert!(
+                head.contains(needle.as_str()),
+                "{name}: {needle:?} not in the headline box"
+            );
+        }
+        assert!(g.margin.contains(&format!(
+            "permissible line speed {} km/h",
+            r.permissible_speed_kmh
+                .map_or("-".into(), |p| format!("{p:.1}"))
+        )));
+        assert!(g.margin.contains(&format!(
+            "speed margin factor {}",
+            results.settings.speed_margin_factor
+        )));
+        // Out of scope is never a pass; informative sets never sit in a governing group.
+        let shown = |rule: &str| {
+            b.at_proposed
+                .groups
+                .iter()
+                .flat_map(|gr| gr.rows.iter().map(move |row| (gr.title.as_str(), row)))
+                .find(|(_, row)| row.rule_id == rule)
+        };
+        let mut out_of_scope = 0;
+        for v in &r.at_proposed_speed.verdicts.verdicts {
+            let Some((title, row)) = shown(&v.rule_id) else {
+                assert_eq!(
+                    v.status,
+                    RuleStatus::NotApplicable,
+                    "{name}: {} missing",
+                    v.rule_id
+                );
+                continue;
+            };
+            if v.status == RuleStatus::OutOfScope {
+                out_of_scope += 1;
+                assert_eq!(row.status, "out of scope", "{name}: {}", v.rule_id);
+            }
+            if v.role == Role::Informative {
+                assert!(
+                    title.starts_with("Informative rule sets"),
+                    "{name}: {}",
+                    v.rule_id
+                );
+            } else if v.rule_set != "SPANCHECK" {
+                assert!(
+                    title.starts_with("Governing rule sets"),
+                    "{name}: {}",
+                    v.rule_id
+                );
+            }
+        }
+        assert!(
+            out_of_scope > 0 || name != "S-19.4.html",
+            "the fixture's RDSO rule is out of its range at 180 km/h"
+        );
+        assert_eq!(b.side_by_side.len(), r.side_by_side.len(), "{name}");
+        assert_eq!(b.screening.len(), r.screening.len(), "{name}");
+        assert_eq!(b.solution_check.len(), r.solution_check.len(), "{name}");
+        assert!(
+            !r.solution_check.is_empty(),
+            "{name}: the fixture runs the solution check"
+        );
+        let sc = &r.solution_check[0];
+        assert!(page.contains("Solution check"), "{name}");
+        assert!(g.checks.iter().any(|i| i.label == "Solution check"
+            && i.value
+                .contains(&format!("tolerance {} %", sc.tolerance * 100.0))));
+        // The band of every quantity at the proposed speed, as stored.
+        let at = r
+            .speeds
+            .iter()
+            .find(|s| s.speed_m_per_s == r.at_proposed_speed.speed_m_per_s)
+            .unwrap();
+        let bands = b
+            .bands_proposed
+            .as_ref()
+            .expect("bands at the proposed speed");
+        assert_eq!(bands.rows.len(), at.quantities.len(), "{name}");
+        assert_eq!(
+            b.bands_governing
+                .as_ref()
+                .map(|t| t.rows.iter().filter(|r| r.governing).count()),
+            gr.rule.quantity.map(|_| 1),
+            "{name}: the governing speed is marked once"
+        );
+    }
+}
+
 /// The figures, tables and text a reader needs, in the golden files and beyond them.
 #[test]
 fn report_data_and_html_match_the_golden_files() {
@@ -312,7 +443,7 @@ fn report_data_and_html_match_the_golden_files() {
     let (code, stdout, stderr) = assess(&out, "json,html", &[]);
     assert_eq!(
         code, 1,
-        "S-19.4 fails at its proposed speed\n{stdout}{stderr}"
+        "a bridge fails at its proposed speed\n{stdout}{stderr}"
     );
     let summary = read(&out.join("report.html"));
     let pages = bridge_pages(&out);
@@ -374,7 +505,7 @@ fn report_data_and_html_match_the_golden_files() {
         // Nine, and two more when the governing case and the proposed speed are different runs
         // (S-19.4 fails at its proposed speed, the lowest swept one).
         assert!(b.figures.len() >= 9, "{name}: {} figures", b.figures.len());
-        assert!(page.contains("Worst case of each rule over the swept range"));
+        assert!(page.contains("Worst case of each rule over the assessed speeds"));
     }
     // The failing bridge: its governing case whole in the headline, its restriction in the
     // summary; the cover from [report].
@@ -387,13 +518,32 @@ fn report_data_and_html_match_the_golden_files() {
             s19.headline
         );
     }
+    let failing = results
+        .bridges
+        .iter()
+        .filter(|b| b.verdict == spancheck::compliance::Verdict::Fail)
+        .count();
     assert!(
-        data.key_findings[0].starts_with("1 of 2 bridges fails"),
+        data.key_findings[0].starts_with(&format!("Of 2 bridges, {failing} fail")),
         "{:?}",
         data.key_findings
     );
     assert!(data.key_findings[1].contains(&g.rule_id));
-    assert!(data.recommendations[0].starts_with("S-19.4: no swept speed passes"));
+    let r19 = &results.bridges[0];
+    let expected = match r19.permissible_speed_kmh {
+        Some(p) => format!(
+            "S-19.4: restrict the line speed over the bridge to at most {p:.1} km/h (the limit \
+             speed {:.1} km/h",
+            r19.limit_speed_kmh.unwrap()
+        ),
+        None => "S-19.4: the lowest assessed speed".to_string(),
+    };
+    assert!(
+        data.recommendations[0].starts_with(&expected),
+        "{:?}",
+        data.recommendations
+    );
+    schema3_is_shown_whole(&results, &data, &pages);
     for field in [
         "SC-TEST-0001",
         "P02",
