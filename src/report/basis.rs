@@ -1155,7 +1155,7 @@ mod tests {
         b.mass_per_length_kg_per_m += 1000.0;
         assert!(paper_span_of(&b).is_none(), "superimposed mass added");
         assert!(is_paper_coach(&inv.vehicles[0].coach));
-        let mut c = inv.vehicles[0].coach.clone();
+        let mut c = inv.vehicles[0].coach;
         c.length_m = 26.0;
         assert!(!is_paper_coach(&c));
     }

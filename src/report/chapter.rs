@@ -598,9 +598,7 @@ fn rule_short(r: &GoverningRule, cause: LimitedBy) -> String {
 
 /// How the value stands to the limit, and the same in words.
 fn relation(r: &GoverningRule, cause: LimitedBy) -> (&'static str, &'static str) {
-    let fails = cause == LimitedBy::Failure
-        || r.utilisation.is_some_and(|u| u > 1.0)
-        || (r.utilisation.is_none() && cause == LimitedBy::Failure);
+    let fails = cause == LimitedBy::Failure || r.utilisation.is_some_and(|u| u > 1.0);
     match (r.compare.as_deref(), fails) {
         (Some(">="), true) => ("<", "below"),
         (Some(">="), false) => ("≥", "at or above"),
@@ -718,7 +716,7 @@ pub(crate) fn governing_case(
         sig(margin_factor),
         opt(limit_speed, |v| fixed(v, 1)),
         match b.limit_resolution_kmh {
-            Some(x) if x == 0.0 => " (exact: the edge of a validity range)".to_string(),
+            Some(0.0) => " (exact: the edge of a validity range)".to_string(),
             Some(x) => format!(" (known to {} km/h)", sig(x)),
             None => String::new(),
         },
@@ -828,7 +826,7 @@ fn governing_checks(inp: &Inputs<'_>, b: &BridgeResult, g: &Governing) -> Vec<It
     out.push(Item::new(
         "Speed resolution",
         match (b.limit_resolution_kmh, b.limit_speed_kmh) {
-            (Some(x), Some(l)) if x == 0.0 => format!(
+            (Some(0.0), Some(l)) => format!(
                 "the limit speed {} km/h is exact: the edge of a governing rule's range of \
                  validity was assessed",
                 fixed(l, 1)

@@ -37,6 +37,9 @@ const HISTORY_BUCKETS: usize = 450;
 
 const RUG_LABEL: &str = "× run lost wheel contact or failed: no value";
 
+/// Points of a curve, (speed m/s, value).
+type Points = Vec<(f64, f64)>;
+
 /// A metric of a completed run, for the curves.
 fn metric_of(run: &RunResult, key: &str) -> Option<f64> {
     let m = run.metrics.as_ref();
@@ -59,7 +62,7 @@ fn series(
     pick: impl Fn(&RunResult) -> bool,
     key: &str,
     scale: f64,
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+) -> (Points, Points) {
     let mut by_speed: BTreeMap<u64, (f64, f64, bool)> = BTreeMap::new();
     for run in b.runs.iter().filter(|r| pick(r)) {
         let e = by_speed.entry(run.speed_m_per_s.to_bits()).or_insert((
@@ -150,7 +153,7 @@ fn limit_curves(codes: &Codes, b: &BridgeResult, q: &[Quantity]) -> Vec<Curve> {
 /// drawn once, labelled "A = B" (and with the value when it is constant), so that no limit
 /// line hides another.
 fn merge_coinciding(curves: Vec<(String, Vec<(f64, f64)>)>) -> Vec<Curve> {
-    let mut merged: Vec<(Vec<String>, Vec<(f64, f64)>)> = Vec::new();
+    let mut merged: Vec<(Vec<String>, Points)> = Vec::new();
     for (id, pts) in curves {
         match merged.iter_mut().find(|(_, p)| *p == pts) {
             Some(m) => m.0.push(id),

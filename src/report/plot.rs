@@ -782,7 +782,7 @@ impl Chart {
                     let (_, dash) = limit_style(limit_i);
                     limit_i += 1;
                     for s in &segs {
-                        let pts = simplify(s.iter().map(|p| px(p)).collect());
+                        let pts = simplify(s.iter().map(&px).collect());
                         extra.polyline(&pts, colour, 2.0, Some(dash));
                     }
                     if let Some(end) = segs.last().and_then(|s| s.last()) {
@@ -792,7 +792,7 @@ impl Chart {
                 }
                 Style::Reference => {
                     for s in &segs {
-                        let pts = simplify(s.iter().map(|p| px(p)).collect());
+                        let pts = simplify(s.iter().map(&px).collect());
                         extra.polyline(&pts, colour, 1.0, Some("2 3"));
                     }
                 }
@@ -809,7 +809,7 @@ impl Chart {
                     // Drawn here rather than by plotters: points that fall on the same pixel or
                     // on a straight line in pixels are dropped (a third of the size).
                     for s in &segs {
-                        let pts = simplify(s.iter().map(|p| px(p)).collect());
+                        let pts = simplify(s.iter().map(&px).collect());
                         extra.polyline(&pts, colour, 2.0, None);
                     }
                     // Dots mark the swept speeds; on a dense sweep they would only thicken the

@@ -280,8 +280,7 @@ fn assert_no_heading_alone_at_a_page_foot(pdf: &Path, headings: &[String]) {
         let last = text
             .lines()
             .map(flat)
-            .filter(|l| !l.is_empty() && !l.contains(&footer))
-            .last()
+            .rfind(|l| !l.is_empty() && !l.contains(&footer))
             .unwrap_or_default();
         assert!(
             !headings.contains(&last),
@@ -582,7 +581,15 @@ fn figures_print_at_8_pt_with_real_dashes_and_pages_stay_small() {
     let out = tmp("report-figures");
     let (code, _, err) = assess(&out, "json,html", &[]);
     assert_eq!(code, 1, "{err}");
+    let results: spancheck::assess::AssessResults =
+        serde_json::from_str(&read(&out.join("results.json"))).unwrap();
     for (name, page) in bridge_pages(&out) {
+        let proposed_kmh = results
+            .bridges
+            .iter()
+            .find(|b| format!("{}.html", b.id) == name)
+            .unwrap()
+            .proposed_speed_kmh;
         assert!(
             page.len() <= BRIDGE_PAGE_BUDGET,
             "{name}: {} bytes",
@@ -610,7 +617,7 @@ fn figures_print_at_8_pt_with_real_dashes_and_pages_stay_small() {
         for svg in &speed_charts {
             assert!(svg.contains("speed (km/h)"), "{name}: no km/h axis");
             assert!(
-                svg.contains(">proposed 216 km/h<"),
+                svg.contains(&format!(">proposed {proposed_kmh:.0} km/h<")),
                 "{name}: proposed speed not marked"
             );
         }
