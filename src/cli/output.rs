@@ -34,6 +34,9 @@ pub(crate) enum Format {
     Html,
     /// `report.pdf` via the `typst` CLI.
     Pdf,
+    /// `report.pdf` and one PDF per bridge, `bridges/<id>.pdf` (the summary's cover and that
+    /// bridge's chapter).
+    PdfPerBridge,
 }
 
 /// Parses `--format` values.
@@ -44,9 +47,11 @@ pub(crate) fn parse_formats(values: &[String]) -> anyhow::Result<Vec<Format>> {
             "json" => Format::Json,
             "html" => Format::Html,
             "pdf" => Format::Pdf,
+            "pdf-per-bridge" => Format::PdfPerBridge,
             other => {
                 return Err(Error::Usage(format!(
-                    "--format {other:?}: expected a comma-separated list of json, html, pdf"
+                    "--format {other:?}: expected a comma-separated list of json, html, pdf, \
+                     pdf-per-bridge"
                 ))
                 .into())
             }
@@ -108,15 +113,16 @@ pub(crate) fn manifest(
 
 /// Fails early (before any run) when `--format pdf` is asked for and typst cannot be run.
 pub(crate) fn check_formats(formats: &[Format]) -> anyhow::Result<()> {
-    if formats.contains(&Format::Pdf) {
+    if formats.contains(&Format::Pdf) || formats.contains(&Format::PdfPerBridge) {
         pdf::typst_version().map_err(|e| Error::Usage(e.to_string()))?;
     }
     Ok(())
 }
 
 /// Writes the outputs of an assessment into `out` as one set ([`OutputSet`]): the per-bridge
-/// CSVs and `results.json` always, then the reports of `formats` (`report.html`; `report.pdf`
-/// with its Typst sources and figures in `report-src/`).
+/// CSVs and `results.json` always, then the reports of `formats` (`report.html` with one page
+/// per bridge in `bridges/`; `report.pdf` with its Typst sources and figures in
+/// `report-src/`, and with `pdf-per-bridge` one PDF per bridge in `bridges/`).
 pub(crate) fn write_outputs(
     inv: &Inventory,
     codes: &Codes,
@@ -132,7 +138,7 @@ pub(crate) fn write_outputs(
     let json = serde_json::to_string_pretty(results)? + "\n";
     set.file(RESULTS_JSON, |w| w.write_all(json.as_bytes()))?;
     // Reports of an earlier run must not stay beside these results.
-    let reports_of_any_run = [REPORT_HTML, REPORT_PDF, REPORT_SRC];
+    let reports_of_any_run = [REPORT_HTML, REPORT_PDF, REPORT_SRC, REPORT_BRIDGES];
     match reports {
         Ok(()) => set.commit(RESULTS_JSON, &reports_of_any_run),
         Err(e) => {
@@ -158,7 +164,9 @@ fn write_reports(
     results: &AssessResults,
     formats: &[Format],
 ) -> anyhow::Result<()> {
-    if !(formats.contains(&Format::Html) || formats.contains(&Format::Pdf)) {
+    let pdf_per_bridge = formats.contains(&Format::PdfPerBridge);
+    let want_pdf = formats.contains(&Format::Pdf) || pdf_per_bridge;
+    if !(formats.contains(&Format::Html) || want_pdf) {
         return Ok(());
     }
     let data = report::build(&report::Inputs {
@@ -168,11 +176,36 @@ fn write_reports(
         overrides,
         signoff,
     })?;
+    // `bridges/`: the pages (and per-bridge PDFs) of this run only, a fresh directory.
+    let bridges_dir = if formats.contains(&Format::Html) || pdf_per_bridge {
+        let d = set.dir(REPORT_BRIDGES);
+        std::fs::create_dir(&d).map_err(|source| Error::Io {
+            action: "create",
+            path: d.clone(),
+            source,
+        })?;
+        Some(d)
+    } else {
+        None
+    };
     if formats.contains(&Format::Html) {
         let html = report::html::render(&data)?;
-        set.file(REPORT_HTML, |w| w.write_all(html.as_bytes()))?;
+        let dir = bridges_dir.as_ref().expect("created for html");
+        for (path, page) in &html.bridges {
+            // `path` is `bridges/<id>.html`; ids are safe file names (inventory checks).
+            let name = Path::new(path)
+                .file_name()
+                .ok_or_else(|| Error::Usage(format!("bridge page path {path:?}")))?;
+            let target = dir.join(name);
+            std::fs::write(&target, page.as_bytes()).map_err(|source| Error::Io {
+                action: "write",
+                path: target.clone(),
+                source,
+            })?;
+        }
+        set.file(REPORT_HTML, |w| w.write_all(html.summary.as_bytes()))?;
     }
-    if formats.contains(&Format::Pdf) {
+    if want_pdf {
         let src = set.dir(REPORT_SRC);
         let typ = pdf::write_sources(&data, &src).map_err(|e| Error::Usage(e.to_string()))?;
         let epoch = results
@@ -182,7 +215,14 @@ fn write_reports(
             .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
             .map_or(0, |d| d.as_secs());
         let pdf_path = set.reserve(REPORT_PDF);
-        pdf::compile(&typ, &src, &pdf_path, epoch).context("PDF report")?;
+        pdf::compile(&typ, &src, &pdf_path, epoch, None).context("PDF report")?;
+        if pdf_per_bridge {
+            let dir = bridges_dir.as_ref().expect("created for pdf-per-bridge");
+            for b in &data.bridges {
+                pdf::compile(&typ, &src, &dir.join(format!("{}.pdf", b.id)), epoch, Some(&b.id))
+                    .with_context(|| format!("PDF report of bridge {}", b.id))?;
+            }
+        }
     }
     Ok(())
 }
@@ -195,6 +235,8 @@ pub(crate) const REPORT_HTML: &str = "report.html";
 pub(crate) const REPORT_PDF: &str = "report.pdf";
 /// `report-src/`, the PDF's Typst sources and figures.
 pub(crate) const REPORT_SRC: &str = "report-src";
+/// `bridges/`, one page (and with `pdf-per-bridge` one PDF) per bridge.
+pub(crate) const REPORT_BRIDGES: &str = "bridges";
 
 /// The names an assessment of `bridge_ids` may write into `--out` besides `marker`
 /// (`results.json` or the partial file): what [`check_out`] inspects.
@@ -206,7 +248,7 @@ pub(crate) fn output_names<'a>(
     let mut names = vec![marker.to_string()];
     names.extend(bridge_ids.into_iter().map(csv_name));
     if reports {
-        names.extend([REPORT_HTML, REPORT_PDF, REPORT_SRC].map(String::from));
+        names.extend([REPORT_HTML, REPORT_PDF, REPORT_SRC, REPORT_BRIDGES].map(String::from));
     }
     names
 }
@@ -253,7 +295,7 @@ pub(crate) fn check_out(out: &Path, names: &[String]) -> anyhow::Result<()> {
             continue;
         };
         let t = m.file_type();
-        let expected_dir = name == REPORT_SRC;
+        let expected_dir = name == REPORT_SRC || name == REPORT_BRIDGES;
         let what = if t.is_symlink() {
             Some("is a symbolic link")
         } else if expected_dir && !t.is_dir() {
