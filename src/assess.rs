@@ -40,6 +40,7 @@ use serde::{Deserialize, Serialize};
 use crate::codes::{
     Codes, Confidence, Context, Kind, Metrics, NotApplicable, Quantity, Rule, Status,
 };
+use crate::compliance::upgrade::{self, UpgradeAction, UpgradeDelta};
 use crate::compliance::{
     self, CharacteristicValue, Decision, LimitedBy, Policy, Role, RuleStatus, ScopeLimit,
     SeedStatistic, SpeedState, Verdict, BUILTIN_RULE_SET,
@@ -408,6 +409,11 @@ pub struct BridgeResult {
     /// The solution check of the governing and proposed-speed cases (empty when
     /// `[assessment] solution_check = false` or nothing numerical governs).
     pub solution_check: Vec<SolutionCheck>,
+    /// The upgrade delta, where the bridge states a current speed: the verdicts at the current
+    /// and the proposed speed and the governing rules that flip between them
+    /// ([`crate::compliance::upgrade`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upgrade: Option<UpgradeDelta>,
 }
 
 /// Sweep settings as run.
@@ -524,6 +530,108 @@ impl AssessResults {
             )?;
         }
         Ok(())
+    }
+}
+
+impl BridgeResult {
+    /// The speed the bridge can take, km/h: its permissible speed rounded down to 0.1 km/h
+    /// (within 1e-9 relative, so that a permissible speed that is 0.1-km/h round up to float
+    /// noise keeps its value), so that the written speed is never above it.
+    #[must_use]
+    pub fn speed_it_can_take_kmh(&self) -> Option<f64> {
+        self.permissible_speed_kmh
+            .map(|v| (v * 10.0 * (1.0 + 1e-9)).floor() / 10.0)
+    }
+}
+
+impl AssessResults {
+    /// Writes `upgrade.csv`: one row per bridge that does not pass at its proposed speed — the
+    /// bridges that need a speed restriction or an intervention for the upgrade
+    /// ([`UpgradeAction`]) — with the speed each can take (its permissible speed, rounded
+    /// down to 0.1 km/h so that the written speed is never above it), what limits it and the
+    /// governing rules that flip between the current and the proposed speed
+    /// (`rule@km/h:fail|out_of_scope`, `;`-separated). The header is written even when no
+    /// bridge needs anything.
+    ///
+    /// # Errors
+    /// Any error of the writer.
+    pub fn write_upgrade_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record([
+            "bridge_id",
+            "name",
+            "line",
+            "chainage_km",
+            "span_m",
+            "current_speed_kmh",
+            "proposed_speed_kmh",
+            "verdict_at_current",
+            "verdict_at_proposed",
+            "action",
+            "speed_it_can_take_kmh",
+            "limited_by",
+            "governing_rule_id",
+            "governing_clause",
+            "governing_speed_kmh",
+            "flips",
+        ])?;
+        let kmh = |v: Option<f64>| v.map_or_else(String::new, |x| format!("{x:.1}"));
+        for b in self.bridges.iter().filter(|b| b.verdict != Verdict::Pass) {
+            let action = UpgradeAction::of(
+                b.verdict,
+                b.at_current_speed.as_ref().map(|c| c.verdict),
+                b.permissible_speed_m_per_s,
+            );
+            let flips: Vec<String> = b
+                .upgrade
+                .iter()
+                .flat_map(|u| &u.flips)
+                .map(|f| {
+                    format!(
+                        "{}@{:.1}:{}",
+                        f.rule_id,
+                        f.speed_kmh,
+                        match f.flip {
+                            upgrade::FlipKind::Fail => "fail",
+                            upgrade::FlipKind::OutOfScope => "out_of_scope",
+                        }
+                    )
+                })
+                .collect();
+            out.write_record([
+                b.id.clone(),
+                b.name.clone().unwrap_or_default(),
+                b.line.clone().unwrap_or_default(),
+                b.chainage_km
+                    .map_or_else(String::new, |c| format!("{c:.3}")),
+                format!("{:.2}", b.span_m),
+                kmh(b.current_speed_kmh),
+                format!("{:.1}", b.proposed_speed_kmh),
+                b.at_current_speed
+                    .as_ref()
+                    .map_or_else(String::new, |c| c.verdict.word().to_string()),
+                b.verdict.word().to_string(),
+                action.word().to_string(),
+                kmh(b.speed_it_can_take_kmh()),
+                match b.permissible_speed_limited_by {
+                    LimitedBy::Failure => "failure",
+                    LimitedBy::Validity => "validity",
+                    LimitedBy::EndOfSweep => "end_of_sweep",
+                }
+                .to_string(),
+                b.governing
+                    .as_ref()
+                    .map_or_else(String::new, |g| g.rule.rule_id.clone()),
+                b.governing
+                    .as_ref()
+                    .map_or_else(String::new, |g| g.rule.clause.clone()),
+                b.governing
+                    .as_ref()
+                    .map_or_else(String::new, |g| format!("{:.1}", g.speed_kmh)),
+                flips.join(";"),
+            ])?;
+        }
+        out.flush()
     }
 }
 
@@ -710,21 +818,7 @@ impl<'i> SweepPlan<'i> {
             extra.extend([c, c * margin]);
         }
         let speeds = speed_list(grid, &extra, &pv, self.refine);
-        let rules: Vec<(&'b Rule, Role)> = codes
-            .sets
-            .iter()
-            .filter_map(|s| {
-                let id = &s.code.id;
-                if jurisdiction.governing_rule_sets.contains(id) {
-                    Some((s, Role::Governing))
-                } else if jurisdiction.informative_rule_sets.contains(id) {
-                    Some((s, Role::Informative))
-                } else {
-                    None
-                }
-            })
-            .flat_map(|(s, role)| s.rules.iter().map(move |r| (r, role)))
-            .collect();
+        let rules = rules_of(codes, &jurisdiction);
         let f_cut_hz = crate::signal::deck::cutoff_hz(f1, Some(freqs[2]))?;
         Ok(BridgePlan {
             bridge: b,
@@ -895,6 +989,26 @@ fn jurisdiction(inv: &Inventory, codes: &Codes, o: &Overrides, b: &Bridge) -> Re
         comfort_level,
         environmental_receptor_basis: a.environmental_receptor_basis.clone(),
     })
+}
+
+/// Every rule of the governing and informative sets of a jurisdiction, in table order, with
+/// its role.
+fn rules_of<'c>(codes: &'c Codes, jurisdiction: &Jurisdiction) -> Vec<(&'c Rule, Role)> {
+    codes
+        .sets
+        .iter()
+        .filter_map(|s| {
+            let id = &s.code.id;
+            if jurisdiction.governing_rule_sets.contains(id) {
+                Some((s, Role::Governing))
+            } else if jurisdiction.informative_rule_sets.contains(id) {
+                Some((s, Role::Informative))
+            } else {
+                None
+            }
+        })
+        .flat_map(|(s, role)| s.rules.iter().map(move |r| (r, role)))
+        .collect()
 }
 
 /// One bridge's share of the sweep.
@@ -1349,15 +1463,19 @@ pub fn assess(
             .cloned()
             .zip(statics[bi].iter().copied())
             .collect();
-        bridges.push(aggregate(
+        let rows: Vec<(f64, Vec<CharacteristicValue>)> = std::mem::take(&mut tables[bi])
+            .into_iter()
+            .map(|s| (s.speed_m_per_s, s.quantities))
+            .collect();
+        bridges.push(bridge_decision(
             p,
             mine,
-            std::mem::take(&mut tables[bi]),
+            rows,
             tracks,
             codes,
             statics_map,
             std::mem::take(&mut checks[bi]),
-        ));
+        )?);
     }
     let count = |v: Verdict| bridges.iter().filter(|b| b.verdict == v).count();
     // The inventory-level jurisdiction as run (bridges may override it; their own is in each
@@ -1740,7 +1858,6 @@ fn characteristic_values(
     irregular: bool,
 ) -> (Vec<CharacteristicValue>, Vec<(f64, f64)>) {
     let mut out: Vec<CharacteristicValue> = Vec::new();
-    let mut spectrum: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
     let mut quantities: Vec<Quantity> = Vec::new();
     for r in runs.iter().filter(|r| r.credible()) {
         for (_, q, _) in scalars(r) {
@@ -1748,14 +1865,6 @@ fn characteristic_values(
                 if !quantities.contains(&q) {
                     quantities.push(q);
                 }
-            }
-        }
-        if let Some(m) = &r.metrics {
-            for &(f, l) in &m.fta_third_octave_vdb {
-                let e = spectrum
-                    .entry(f.to_bits())
-                    .or_insert((f, f64::NEG_INFINITY));
-                e.1 = e.1.max(l);
             }
         }
     }
@@ -1804,7 +1913,26 @@ fn characteristic_values(
         }
         out.extend(best);
     }
-    (out, spectrum.into_values().collect())
+    (out, spectrum_of(runs))
+}
+
+/// The FTA third-octave spectrum at one speed: the largest level of each band over the
+/// credible runs.
+fn spectrum_of(runs: &[&RunResult]) -> Vec<(f64, f64)> {
+    let mut spectrum: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
+    for m in runs
+        .iter()
+        .filter(|r| r.credible())
+        .filter_map(|r| r.metrics.as_ref())
+    {
+        for &(f, l) in &m.fta_third_octave_vdb {
+            let e = spectrum
+                .entry(f.to_bits())
+                .or_insert((f, f64::NEG_INFINITY));
+            e.1 = e.1.max(l);
+        }
+    }
+    spectrum.into_values().collect()
 }
 
 /// The verdict of every rule of the bridge's governing and informative sets at one speed, on
@@ -2112,6 +2240,131 @@ fn speed_verdict(
     }
 }
 
+/// The decision for one bridge from its runs and the characteristic values at every assessed
+/// speed — the one function `assess` and `codes impact` ([`reassess`]) both decide through:
+/// every rule of the bridge's plan is evaluated at every speed ([`evaluate_row`], with the
+/// built-in checks and the FTA spectrum from the runs at that speed), then the table is decided
+/// and summarised ([`aggregate`]). `rows` are (speed, characteristic values), ascending.
+fn bridge_decision(
+    p: &BridgePlan<'_>,
+    runs: Vec<RunResult>,
+    rows: Vec<(f64, Vec<CharacteristicValue>)>,
+    tracks: &[String],
+    codes: &Codes,
+    statics: BTreeMap<String, f64>,
+    solution_check: Vec<SolutionCheck>,
+) -> Result<BridgeResult> {
+    let mut table = Vec::with_capacity(rows.len());
+    for (v, quantities) in rows {
+        let at: Vec<&RunResult> = runs.iter().filter(|r| r.speed_m_per_s == v).collect();
+        // The spectrum is enveloped band by band without a seed statistic, so it follows from
+        // the runs alone (the scalar values may have been replaced by the solution check).
+        let spectrum = spectrum_of(&at);
+        table.push(evaluate_row(p, v, &at, quantities, spectrum)?);
+    }
+    Ok(aggregate(
+        p,
+        runs,
+        table,
+        tracks,
+        codes,
+        statics,
+        solution_check,
+    ))
+}
+
+/// Re-decides every bridge of stored results against another set of rule tables, without
+/// running anything: the runs, characteristic values (as the solution check left them),
+/// frequencies, static references and jurisdiction are the stored ones; the rules are those of
+/// `codes` for the bridge's rule sets; the site of each bridge (the selectors and variables
+/// of its context) and its proposed speed come from `inv`, the inventory the results were
+/// computed from. Used by `spancheck codes impact`.
+///
+/// # Errors
+/// A bridge of the results missing from `inv`, a rule set of a bridge's jurisdiction missing
+/// from `codes`, a bridge without a proposed speed, or an invalid context.
+pub fn reassess(
+    results: &AssessResults,
+    inv: &Inventory,
+    codes: &Codes,
+) -> Result<Vec<BridgeResult>> {
+    let tracks = &results.settings.tracks;
+    let file = inv.path.display();
+    let loaded = || {
+        codes
+            .sets
+            .iter()
+            .map(|s| s.code.id.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    results
+        .bridges
+        .iter()
+        .map(|stored| {
+            let b = inv.bridge(&stored.id).ok_or_else(|| {
+                Error::Usage(format!(
+                    "{file}: no [[bridge]] with id {:?}, which the results hold; pass the \
+                     inventory the results were computed from",
+                    stored.id
+                ))
+            })?;
+            let proposed_kmh = b
+                .proposed_speed_kmh
+                .or(inv.sweep.proposed_speed_kmh)
+                .ok_or_else(|| {
+                    Error::Usage(format!(
+                        "{file}: bridge {:?} has no proposed_speed_kmh and [sweep] gives none",
+                        b.id
+                    ))
+                })?;
+            let j = &stored.jurisdiction;
+            for (set, role) in j
+                .governing_rule_sets
+                .iter()
+                .map(|s| (s, "governing"))
+                .chain(j.informative_rule_sets.iter().map(|s| (s, "informative")))
+            {
+                if !codes.sets.iter().any(|s| s.code.id == *set) {
+                    return Err(Error::Usage(format!(
+                        "bridge {:?}: its {role} rule set {set:?} is not among the tables \
+                         (loaded: {}); a table that is removed cannot be re-evaluated",
+                        stored.id,
+                        loaded()
+                    )));
+                }
+            }
+            let p = BridgePlan {
+                bridge: b,
+                freqs: stored.frequencies_hz.clone(),
+                f_cut_hz: 0.0,
+                proposed_m_per_s: proposed_kmh / 3.6,
+                current_m_per_s: b.current_speed_kmh.map(|k| k / 3.6),
+                predicted: stored.predicted_resonances.clone(),
+                speeds: stored.speeds.iter().map(|s| s.speed_m_per_s).collect(),
+                jurisdiction: j.clone(),
+                rules: rules_of(codes, j),
+                margin: results.settings.speed_margin_factor,
+                resolution_m_per_s: results.settings.speed_resolution_kmh / 3.6,
+            };
+            let rows = stored
+                .speeds
+                .iter()
+                .map(|s| (s.speed_m_per_s, s.quantities.clone()))
+                .collect();
+            bridge_decision(
+                &p,
+                stored.runs.clone(),
+                rows,
+                tracks,
+                codes,
+                stored.static_midspan_displacement_m.clone(),
+                stored.solution_check.clone(),
+            )
+        })
+        .collect()
+}
+
 fn aggregate(
     p: &BridgePlan<'_>,
     runs: Vec<RunResult>,
@@ -2280,6 +2533,25 @@ fn aggregate(
             }
         }
     }
+    let upgrade = at_current.as_ref().map(|c| UpgradeDelta {
+        current_speed_kmh: c.speed_kmh,
+        proposed_speed_kmh: at_proposed.speed_kmh,
+        verdict_at_current: c.verdict,
+        verdict_at_proposed: at_proposed.verdict,
+        permissible_speed_kmh: d.permissible_speed_m_per_s.map(|v| v * 3.6),
+        action: UpgradeAction::of(
+            at_proposed.verdict,
+            Some(c.verdict),
+            d.permissible_speed_m_per_s,
+        ),
+        flips: upgrade::flips(
+            &table,
+            &counts,
+            p.margin,
+            c.speed_m_per_s,
+            at_proposed.speed_m_per_s,
+        ),
+    });
     BridgeResult {
         id: b.id.clone(),
         name: b.name.clone(),
@@ -2308,6 +2580,7 @@ fn aggregate(
         side_by_side: side,
         screening,
         solution_check,
+        upgrade,
         speeds: table,
     }
 }

@@ -38,6 +38,7 @@ pub mod compliance;
 pub mod en1991_2;
 pub mod error;
 pub mod fe;
+pub mod impact;
 pub mod manifest;
 pub mod metrics;
 pub mod model;

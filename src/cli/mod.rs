@@ -16,6 +16,7 @@ use spancheck::signal::irregularity::IrregularityConfig;
 use spancheck::solver::vehicle::VehicleModel;
 use spancheck::{simulate, Error};
 
+mod impact;
 mod output;
 mod shard;
 
@@ -155,6 +156,12 @@ enum CodesCommand {
         #[arg(default_value = "codes")]
         dir: PathBuf,
     },
+    /// Re-decide the stored runs of a results.json against another set of rule tables (no
+    /// simulation) and list the bridges whose verdict, permissible speed or governing case
+    /// changes, with the tables' hashes and the rules that changed. Exit 0 when no bridge gets
+    /// worse, 1 when one does, 2 on bad input (including a metric a new rule needs that the
+    /// stored runs lack: then `assess` must be re-run).
+    Impact(impact::ImpactArgs),
 }
 
 #[derive(Debug, Args)]
@@ -281,10 +288,12 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Verify(a) => cmd_verify(&a),
         Command::Selftest(a) => selftest::run(&a),
         Command::Merge(a) => shard::cmd_merge(&a),
+        Command::Codes(CodesCommand::Impact(a)) => impact::cmd_impact(&a),
         Command::Codes(c) => {
             let out = match &c {
                 CodesCommand::Check { dir } => spancheck::codes::run_check(dir),
                 CodesCommand::List { dir } => spancheck::codes::run_list(dir),
+                CodesCommand::Impact(_) => unreachable!("matched above"),
             };
             emit(&out.stdout)?;
             eprint!("{}", out.stderr);
@@ -665,6 +674,7 @@ fn summary_table(r: &spancheck::assess::AssessResults) -> String {
         r.bridges_out_of_scope,
         r.settings.speed_margin_factor
     );
+    s += &impact::upgrade_table(r);
     s
 }
 

@@ -119,6 +119,7 @@ pub(crate) fn write_outputs(
     write_csvs(results, out)?;
     let json = serde_json::to_string_pretty(results)? + "\n";
     write_atomically(&out.join("results.json"), |w| w.write_all(json.as_bytes()))?;
+    write_atomically(&out.join("upgrade.csv"), |w| results.write_upgrade_csv(w))?;
     if !(formats.contains(&Format::Html) || formats.contains(&Format::Pdf)) {
         return Ok(());
     }

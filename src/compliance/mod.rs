@@ -41,6 +41,7 @@ use crate::codes::{Kind, Quantity};
 pub mod statistic;
 #[cfg(test)]
 mod tests;
+pub mod upgrade;
 
 pub use statistic::{Band, CharacteristicValue, SeedStatistic};
 

@@ -13,6 +13,7 @@
 pub mod html;
 pub mod pdf;
 pub mod plot;
+pub mod upgrade;
 
 use std::collections::BTreeMap;
 
@@ -54,6 +55,9 @@ pub struct ReportData {
     pub inputs: Vec<(String, String)>,
     /// The sign-off block.
     pub signoff: Vec<SignoffRow>,
+    /// The upgrade delta of the bridges with a current speed ([`upgrade::rows`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub upgrade: Vec<upgrade::UpgradeRow>,
 }
 
 /// One line of the sign-off block (blank name/date: sign by hand).
@@ -391,6 +395,10 @@ pub fn build(inp: &Inputs<'_>) -> Result<ReportData> {
         bridges_failed: r.bridges_failed,
         invalid_bridges: r.invalid_bridges.clone(),
         summary,
+        upgrade: upgrade::rows(
+            r,
+            &bridges.iter().map(|b| b.anchor.clone()).collect::<Vec<_>>(),
+        ),
         bridges,
         settings,
         manifest,

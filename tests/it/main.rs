@@ -11,6 +11,7 @@ mod deploy;
 mod en1991_2;
 mod fe_frequencies;
 mod fe_matrices;
+mod impact;
 mod inventory_errors;
 mod moving_force_limits;
 mod report;
