@@ -185,3 +185,119 @@ pub fn flips(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    //! Flips and actions on small hand-made verdict tables (issue 30).
+
+    use super::*;
+    use crate::compliance::{Policy, Role, SpeedState};
+
+    fn rule(id: &str, q: Quantity, status: RuleStatus, u: f64) -> RuleVerdict {
+        RuleVerdict {
+            rule_id: id.into(),
+            rule_set: "T".into(),
+            kind: Kind::Limit,
+            role: Role::Governing,
+            governs: Policy::default().governs(Kind::Limit, Role::Governing),
+            quantity: Some(q),
+            status,
+            value: Some(u),
+            limit: Some(1.0),
+            utilisation: Some(u),
+            track: None,
+            seed: None,
+            reason: None,
+            scope: None,
+        }
+    }
+
+    fn at(v: f64, verdicts: Vec<RuleVerdict>) -> SpeedVerdicts {
+        SpeedVerdicts {
+            speed_m_per_s: v,
+            state: SpeedState::Pass,
+            verdicts,
+            quantities: Vec::new(),
+        }
+    }
+
+    /// A passes to 20 m/s and fails from 30; B fails at every speed; C (its own quantity) is
+    /// out of its range from 40; D passes everywhere.
+    fn table() -> Vec<SpeedVerdicts> {
+        use RuleStatus::{Fail, OutOfScope, Pass};
+        let row = |v: f64, a, c| {
+            at(
+                v,
+                vec![
+                    rule(
+                        "A",
+                        Quantity::ImpactFactor,
+                        a,
+                        if a == Fail { 1.2 } else { 0.8 },
+                    ),
+                    rule("B", Quantity::DeckAcceleration, Fail, 1.5),
+                    rule("C", Quantity::SperlingWz, c, 0.5),
+                    rule("D", Quantity::Gb10070Vlz, Pass, 0.1),
+                ],
+            )
+        };
+        vec![
+            row(10.0, Pass, Pass),
+            row(20.0, Pass, Pass),
+            row(30.0, Fail, Pass),
+            row(40.0, Fail, OutOfScope),
+        ]
+    }
+
+    #[test]
+    fn a_rule_flips_where_it_first_fails_above_the_current_speed() {
+        let governs = |v: &RuleVerdict| v.governs;
+        // Current 10 m/s (checked to 12), proposed 25 m/s (checked to 30).
+        let f = flips(&table(), &governs, 1.2, 10.0, 25.0);
+        let ids: Vec<(&str, FlipKind, f64)> = f
+            .iter()
+            .map(|f| (f.rule_id.as_str(), f.flip, f.speed_m_per_s))
+            .collect();
+        assert_eq!(ids, [("A", FlipKind::Fail, 30.0)], "B fails today already");
+        assert!((f[0].speed_kmh - 108.0).abs() < 1e-9);
+        assert_eq!(f[0].utilisation, Some(1.2));
+        // Proposed 35 m/s (checked to 42): C leaves its range at 40.
+        let f = flips(&table(), &governs, 1.2, 10.0, 35.0);
+        let ids: Vec<(&str, FlipKind)> = f.iter().map(|f| (f.rule_id.as_str(), f.flip)).collect();
+        assert_eq!(ids, [("A", FlipKind::Fail), ("C", FlipKind::OutOfScope)]);
+        // Current 25 m/s (checked to 30): A fails today, nothing flips up to 30.
+        assert!(flips(&table(), &governs, 1.2, 25.0, 25.0).is_empty());
+        // A rule that does not count never flips.
+        let only_d = |v: &RuleVerdict| v.rule_id == "D";
+        assert!(flips(&table(), &only_d, 1.2, 10.0, 35.0).is_empty());
+    }
+
+    #[test]
+    fn the_action_follows_the_two_verdicts() {
+        use UpgradeAction::{Intervention, None, Restriction};
+        use Verdict::{Fail, OutOfScope, Pass};
+        assert_eq!(UpgradeAction::of(Pass, Some(Pass), Some(50.0)), None);
+        assert_eq!(UpgradeAction::of(Pass, Option::None, Some(50.0)), None);
+        assert_eq!(UpgradeAction::of(Fail, Some(Pass), Some(40.0)), Restriction);
+        assert_eq!(
+            UpgradeAction::of(OutOfScope, Some(Pass), Some(40.0)),
+            Restriction
+        );
+        assert_eq!(
+            UpgradeAction::of(Fail, Some(Fail), Some(10.0)),
+            Intervention
+        );
+        assert_eq!(
+            UpgradeAction::of(Fail, Some(OutOfScope), Some(10.0)),
+            Intervention
+        );
+        assert_eq!(
+            UpgradeAction::of(Fail, Option::None, Some(10.0)),
+            Restriction
+        );
+        assert_eq!(
+            UpgradeAction::of(Fail, Option::None, Option::None),
+            Intervention
+        );
+    }
+}

@@ -125,6 +125,22 @@ fn an_unchanged_copy_changes_nothing() {
     let (code, stdout, stderr) = impact(copy.path(), &[]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(stdout.contains("no bridge changes its outcome"), "{stdout}");
+    // Stronger than "no row": the re-decision of the stored runs under the same tables is the
+    // stored bridge result, bit for bit (every verdict, value, utilisation, case and flip).
+    let results: spancheck::assess::AssessResults =
+        serde_json::from_str(&std::fs::read_to_string(assessed().join("results.json")).unwrap())
+            .unwrap();
+    let inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
+    let codes = spancheck::codes::load_dir(plain.path()).unwrap();
+    let again = spancheck::assess::reassess(&results, &inv, &codes).unwrap();
+    assert_eq!(again.len(), results.bridges.len());
+    for (a, b) in again.iter().zip(&results.bridges) {
+        assert!(
+            a == b,
+            "{}: the re-decision differs from the stored result",
+            a.id
+        );
+    }
 }
 
 #[test]
@@ -411,4 +427,62 @@ fn run_gate(script: &Path, args: &[&str], envs: &[(&str, &str)]) -> (i32, String
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// A YAML file of the repository, parsed.
+fn yaml(rel: &str) -> yaml_rust2::Yaml {
+    let text = std::fs::read_to_string(repo(rel)).unwrap();
+    let mut docs =
+        yaml_rust2::YamlLoader::load_from_str(&text).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    assert_eq!(docs.len(), 1, "{rel}: one document");
+    docs.remove(0)
+}
+
+#[test]
+fn the_pre_commit_hooks_and_the_action_run_the_gate() {
+    // pre-commit: a list of hooks (https://pre-commit.com/#new-hooks: id, name, entry,
+    // language required), running `codes check` on the tables when one changes.
+    let hooks = yaml(".pre-commit-hooks.yaml");
+    let hooks = hooks.as_vec().expect("a list of hooks");
+    assert_eq!(hooks.len(), 2);
+    for h in hooks {
+        for key in ["id", "name", "entry", "language"] {
+            assert!(h[key].as_str().is_some(), "hook without {key}: {h:?}");
+        }
+        assert_eq!(h["entry"].as_str(), Some("spancheck codes check codes"));
+        assert_eq!(h["files"].as_str(), Some("^codes/.*\\.toml$"));
+        assert_eq!(h["pass_filenames"].as_bool(), Some(false));
+    }
+    let langs: Vec<&str> = hooks
+        .iter()
+        .filter_map(|h| h["language"].as_str())
+        .collect();
+    assert_eq!(langs, ["rust", "system"]);
+    // The composite action: its last step runs the script this file tests.
+    let a = yaml("action.yml");
+    assert_eq!(a["runs"]["using"].as_str(), Some("composite"));
+    assert_eq!(a["inputs"]["results"]["required"].as_bool(), Some(true));
+    let steps = a["runs"]["steps"].as_vec().unwrap();
+    for s in steps {
+        assert_eq!(
+            s["shell"].as_str(),
+            Some("bash"),
+            "composite run steps need a shell"
+        );
+    }
+    let last = steps.last().unwrap()["run"].as_str().unwrap();
+    assert!(
+        last.contains("\"$GITHUB_ACTION_PATH/.ci/impact-gate\""),
+        "{last}"
+    );
+    // docs/ci.md shows the hook, the action and the GitLab job.
+    let doc = std::fs::read_to_string(repo("docs/ci.md")).unwrap();
+    for needle in [
+        "id: spancheck-codes-check",
+        "uses: railway/spancheck",
+        ".gitlab-ci.yml",
+        ".ci/impact-gate --results",
+    ] {
+        assert!(doc.contains(needle), "docs/ci.md lacks {needle}");
+    }
 }
