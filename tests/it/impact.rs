@@ -21,6 +21,7 @@
 //!   not in upgrade.csv.
 //! - `.ci/impact-gate` (what `action.yml` runs) fails the job exactly when a bridge gets worse
 //!   and writes the impact table to the job summary.
+//!
 //! The numbers are this model's (the fixture's speeds were chosen from them); if the physics
 //! moves them, the fixture's comment and these expectations move together.
 
