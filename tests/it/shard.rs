@@ -135,11 +135,14 @@ fn four_parallel_shards_merged_equal_the_single_run_byte_for_byte() {
             == std::fs::read(merged.join("report.html")).unwrap(),
         "merged report.html differs from the single run's"
     );
-    assert_eq!(csvs(&single).len(), 14);
+    // 14 bridges and upgrade.csv (issue 30), which only the full run and the merge write.
+    assert_eq!(csvs(&single).len(), 15);
     assert_eq!(csvs(&merged), csvs(&single));
+    let mut bridge_csvs = csvs(&single);
+    bridge_csvs.retain(|n| n != "upgrade.csv");
     assert_eq!(
         csvs(&parts),
-        csvs(&single),
+        bridge_csvs,
         "the shards write their bridges' CSVs"
     );
     for name in csvs(&single) {
