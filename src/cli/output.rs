@@ -136,6 +136,7 @@ pub(crate) fn write_outputs(
     write_csvs(&mut set, results)?;
     let reports = write_reports(&mut set, inv, codes, overrides, signoff, results, formats);
     let json = serde_json::to_string_pretty(results)? + "\n";
+    set.file(UPGRADE_CSV, |w| results.write_upgrade_csv(w))?;
     set.file(RESULTS_JSON, |w| w.write_all(json.as_bytes()))?;
     // Reports of an earlier run must not stay beside these results.
     let reports_of_any_run = [REPORT_HTML, REPORT_PDF, REPORT_SRC, REPORT_BRIDGES];
@@ -219,8 +220,14 @@ fn write_reports(
         if pdf_per_bridge {
             let dir = bridges_dir.as_ref().expect("created for pdf-per-bridge");
             for b in &data.bridges {
-                pdf::compile(&typ, &src, &dir.join(format!("{}.pdf", b.id)), epoch, Some(&b.id))
-                    .with_context(|| format!("PDF report of bridge {}", b.id))?;
+                pdf::compile(
+                    &typ,
+                    &src,
+                    &dir.join(format!("{}.pdf", b.id)),
+                    epoch,
+                    Some(&b.id),
+                )
+                .with_context(|| format!("PDF report of bridge {}", b.id))?;
             }
         }
     }
@@ -229,6 +236,8 @@ fn write_reports(
 
 /// `results.json`.
 pub(crate) const RESULTS_JSON: &str = "results.json";
+/// `upgrade.csv`, the upgrade delta (issue 30).
+pub(crate) const UPGRADE_CSV: &str = "upgrade.csv";
 /// `report.html`.
 pub(crate) const REPORT_HTML: &str = "report.html";
 /// `report.pdf`.
@@ -245,7 +254,7 @@ pub(crate) fn output_names<'a>(
     bridge_ids: impl IntoIterator<Item = &'a str>,
     reports: bool,
 ) -> Vec<String> {
-    let mut names = vec![marker.to_string()];
+    let mut names = vec![marker.to_string(), UPGRADE_CSV.to_string()];
     names.extend(bridge_ids.into_iter().map(csv_name));
     if reports {
         names.extend([REPORT_HTML, REPORT_PDF, REPORT_SRC, REPORT_BRIDGES].map(String::from));

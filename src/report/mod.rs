@@ -49,6 +49,7 @@ pub mod html;
 pub mod pdf;
 pub mod plot;
 pub mod summary;
+pub mod upgrade;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -104,6 +105,9 @@ pub struct ReportData {
     pub bridges: Vec<BridgeSection>,
     /// The appendices.
     pub appendix: Appendix,
+    /// The upgrade delta of the bridges with a current speed ([`upgrade::rows`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub upgrade: Vec<upgrade::UpgradeRow>,
 }
 
 /// The cover sheet.
@@ -325,6 +329,10 @@ pub fn build(inp: &Inputs<'_>) -> Result<ReportData> {
         summary: summary_rows,
         comparison,
         basis,
+        upgrade: upgrade::rows(
+            r,
+            &bridges.iter().map(|b| b.anchor.clone()).collect::<Vec<_>>(),
+        ),
         bridges,
         appendix,
     })

@@ -83,7 +83,10 @@ fn small_inventory_end_to_end() {
     assert_eq!(g["seed"], 7);
     assert_eq!(g["limit"], 2.0);
     assert!(g["value"].as_f64().unwrap() > 2.0 && g["utilisation"].as_f64().unwrap() > 1.0);
-    assert!(stdout.contains("S-19.4: EN1990-A2-BV-ACCEPTABLE"), "{stdout}");
+    assert!(
+        stdout.contains("S-19.4: EN1990-A2-BV-ACCEPTABLE"),
+        "{stdout}"
+    );
     assert_eq!(b19["at_proposed_speed"]["checked_up_to_m_per_s"], 60.0);
     assert_eq!(bridges[1]["verdict"], "fail");
     assert_eq!(bridges[1]["limit_speed_m_per_s"], 50.0);

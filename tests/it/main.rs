@@ -13,6 +13,7 @@ mod fe_eigen;
 mod fe_frequencies;
 mod fe_matrices;
 mod hostile;
+mod impact;
 mod inventory_errors;
 mod moving_force_limits;
 mod report;
