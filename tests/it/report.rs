@@ -508,13 +508,19 @@ fn report_data_and_html_match_the_golden_files() {
     }
     // The failing bridge: its governing case whole in the headline, its restriction in the
     // summary; the cover from [report].
-    let s19 = &data.bridges[0];
-    let g = s19.governing.as_ref().expect("S-19.4 has a governing case");
+    // Which bridge fails is the physics' to say (S-31.9 with the model of 2026-12).
+    let fi = results
+        .bridges
+        .iter()
+        .position(|b| b.verdict == spancheck::compliance::Verdict::Fail)
+        .expect("one bridge of the fixture fails");
+    let sfail = &data.bridges[fi];
+    let g = sfail.governing.as_ref().expect("the failing bridge has a governing case");
     for needle in [&g.rule_id, &g.value, &g.limit, &g.clause, &g.speed] {
         assert!(
-            s19.headline.contains(needle.as_str()),
+            sfail.headline.contains(needle.as_str()),
             "{needle} not in {}",
-            s19.headline
+            sfail.headline
         );
     }
     let failing = results
@@ -528,14 +534,15 @@ fn report_data_and_html_match_the_golden_files() {
         data.key_findings
     );
     assert!(data.key_findings[1].contains(&g.rule_id));
-    let r19 = &results.bridges[0];
-    let expected = match r19.permissible_speed_kmh {
+    let rf = &results.bridges[fi];
+    let expected = match rf.permissible_speed_kmh {
         Some(p) => format!(
-            "S-19.4: restrict the line speed over the bridge to at most {p:.1} km/h (the limit \
+            "{}: restrict the line speed over the bridge to at most {p:.1} km/h (the limit \
              speed {:.1} km/h",
-            r19.limit_speed_kmh.unwrap()
+            rf.id,
+            rf.limit_speed_kmh.unwrap()
         ),
-        None => "S-19.4: the lowest assessed speed".to_string(),
+        None => format!("{}: the lowest assessed speed", rf.id),
     };
     assert!(
         data.recommendations[0].starts_with(&expected),
@@ -761,7 +768,13 @@ fn hostile_strings_are_text_in_html_and_pdf_and_outputs_are_reproducible() {
     // The first page names the failing bridge's governing rule with its value and limit.
     let data: serde_json::Value =
         serde_json::from_str(&read(&a.join("report-src/report-data.json"))).unwrap();
-    let g = &data["bridges"][0]["governing"];
+    let fi = data["bridges"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|b| b["verdict"].as_str().is_some_and(|v| v.contains("FAIL")))
+        .unwrap_or(0);
+    let g = &data["bridges"][fi]["governing"];
     let first = pdf_text(&pdf, Some((1, 1)));
     for k in ["rule_id", "value", "limit"] {
         let v = g[k].as_str().unwrap();
