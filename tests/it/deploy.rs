@@ -278,11 +278,22 @@ fn volume(inventory: &str) -> PathBuf {
     dir
 }
 
+/// Every file under `dir`, recursively, as paths relative to `dir` (sorted), so that the
+/// per-bridge pages in `bridges/` are compared byte for byte too.
 fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
+    fn walk(root: &Path, rel: &Path, v: &mut Vec<String>) {
+        for e in std::fs::read_dir(root.join(rel)).unwrap() {
+            let e = e.unwrap();
+            let rel = rel.join(e.file_name());
+            if e.file_type().unwrap().is_dir() {
+                walk(root, &rel, v);
+            } else {
+                v.push(rel.to_str().unwrap().to_string());
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(dir, Path::new(""), &mut v);
     v.sort();
     v
 }

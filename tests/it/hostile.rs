@@ -335,7 +335,14 @@ fn rc07_the_output_set_is_replaced_as_a_unit() {
     assert_verdict(&r);
     assert_eq!(
         sb.out_entries(),
-        ["S-19.4.csv", "S-31.9.csv", "report.html", "results.json"]
+        [
+            "S-19.4.csv",
+            "S-31.9.csv",
+            "bridges",
+            "report.html",
+            "results.json",
+            "upgrade.csv"
+        ]
     );
     let before = sb.snapshot();
     let second = QUICK
@@ -356,7 +363,7 @@ fn rc07_the_output_set_is_replaced_as_a_unit() {
     );
     assert_eq!(
         sb.out_entries(),
-        ["S-19.4.csv", "S-31.9.csv", "results.json"]
+        ["S-19.4.csv", "S-31.9.csv", "results.json", "upgrade.csv"]
     );
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(sb.out().join("results.json")).unwrap())

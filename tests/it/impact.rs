@@ -358,7 +358,7 @@ fn the_upgrade_delta_shows_what_flips_between_the_current_and_the_proposed_speed
     );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     let section = html
-        .split("<h2 id=\"upgrade\">")
+        .split("<h3 id=\"upgrade\">")
         .nth(1)
         .expect("report has the upgrade section");
     let section = &section[..section.find("</table>").unwrap()];
