@@ -515,7 +515,10 @@ fn report_data_and_html_match_the_golden_files() {
         .position(|b| b.verdict == spancheck::compliance::Verdict::Fail)
         .expect("one bridge of the fixture fails");
     let sfail = &data.bridges[fi];
-    let g = sfail.governing.as_ref().expect("the failing bridge has a governing case");
+    let g = sfail
+        .governing
+        .as_ref()
+        .expect("the failing bridge has a governing case");
     for needle in [&g.rule_id, &g.value, &g.limit, &g.clause, &g.speed] {
         assert!(
             sfail.headline.contains(needle.as_str()),
