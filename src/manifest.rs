@@ -6,7 +6,8 @@
 //! the same inputs give byte-identical results and reports; otherwise the wall clock.
 //!
 //! The command is the canonical single-machine `spancheck assess` invocation that gives the
-//! same results — only the options that change results appear (speeds, tracks, rule sets);
+//! same results — only the options that change results appear (speeds, tracks, rule sets, and
+//! the train library directory when the sweep uses a library train);
 //! where the output went, how many threads ran and whether the run was sharded do not, so a
 //! sharded-and-merged run and a single run carry the same manifest.
 
@@ -58,6 +59,11 @@ pub struct Manifest {
     pub inventory: HashedFile,
     /// Every rule table whose rule sets were applied, in file-name order.
     pub rule_tables: Vec<HashedFile>,
+    /// The train library files the assessment read (the files defining the sweep's trains
+    /// and their vehicles, [`crate::model::Inventory::library_files_used`]), sorted; absent
+    /// when it used nothing of a library.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub train_library: Vec<HashedFile>,
 }
 
 /// Git revision spancheck was built from.
@@ -119,12 +125,17 @@ pub fn run_date() -> Result<(String, &'static str, u64)> {
 }
 
 impl Manifest {
-    /// Builds the manifest of an assessment of `inventory` with the rule tables `tables` and the
-    /// canonical `command`.
+    /// Builds the manifest of an assessment of `inventory` with the rule tables `tables`, the
+    /// train library files `library` and the canonical `command`.
     ///
     /// # Errors
     /// An input file cannot be read, or `SOURCE_DATE_EPOCH` is malformed.
-    pub fn new(inventory: &Path, tables: &[&Path], command: Vec<String>) -> Result<Manifest> {
+    pub fn new(
+        inventory: &Path,
+        tables: &[&Path],
+        library: &[std::path::PathBuf],
+        command: Vec<String>,
+    ) -> Result<Manifest> {
         let (date, source, _) = run_date()?;
         Ok(Manifest {
             spancheck_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -137,6 +148,10 @@ impl Manifest {
                 .iter()
                 .map(|p| HashedFile::of(p))
                 .collect::<Result<Vec<_>>>()?,
+            train_library: library
+                .iter()
+                .map(|p| HashedFile::of(p))
+                .collect::<Result<Vec<_>>>()?,
         })
     }
 
@@ -146,6 +161,7 @@ impl Manifest {
     pub fn changed_inputs(&self) -> Vec<String> {
         std::iter::once(&self.inventory)
             .chain(&self.rule_tables)
+            .chain(&self.train_library)
             .filter_map(|f| match sha256_file(Path::new(&f.path)) {
                 Ok(h) if h == f.sha256 => None,
                 Ok(h) => Some(format!(
@@ -170,6 +186,8 @@ pub struct CommandInputs {
     pub inventory: std::path::PathBuf,
     /// Rule-table directory.
     pub codes_dir: std::path::PathBuf,
+    /// Train library directory (`--trains`), recorded when the assessment used the library.
+    pub trains_dir: Option<std::path::PathBuf>,
     /// `--speeds`, `--tracks`, `--rule-sets`, `--no-refinement`.
     pub overrides: crate::assess::Overrides,
 }
@@ -193,6 +211,7 @@ impl Manifest {
         let mut out = CommandInputs {
             inventory: c[2].clone().into(),
             codes_dir: "codes".into(),
+            trains_dir: None,
             overrides: crate::assess::Overrides::default(),
         };
         let mut i = 3;
@@ -208,6 +227,7 @@ impl Manifest {
             let list = || value.split(',').map(str::to_string).collect::<Vec<_>>();
             match c[i].as_str() {
                 "--codes" => out.codes_dir = value.into(),
+                "--trains" => out.trains_dir = Some(value.into()),
                 "--tracks" => out.overrides.tracks = Some(list()),
                 "--governing-rule-sets" => out.overrides.governing_rule_sets = Some(list()),
                 "--informative-rule-sets" => out.overrides.informative_rule_sets = Some(list()),

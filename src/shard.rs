@@ -645,6 +645,7 @@ fn header(p: &Partial) -> serde_json::Value {
             "command": m.command,
             "inventory": m.inventory,
             "rule_tables": m.rule_tables,
+            "train_library": m.train_library,
         })
     });
     serde_json::json!({
@@ -800,6 +801,9 @@ pub struct Inputs {
     pub inventory: PathBuf,
     /// The rule-table directory.
     pub codes_dir: PathBuf,
+    /// The train library directory, when the assessment used library trains (the
+    /// manifest command's `--trains`).
+    pub trains_dir: Option<PathBuf>,
 }
 
 fn check_hash(recorded: &HashedFile, path: &Path) -> Result<(), ShardError> {
@@ -860,9 +864,20 @@ pub fn locate_inputs(
         };
         check_hash(t, &path)?;
     }
+    for t in &m.train_library {
+        check_hash(t, Path::new(&t.path))?;
+    }
+    let trains_dir = m
+        .command_inputs()
+        .map_err(|e| ShardError::Inconsistent {
+            path: PathBuf::from(Partial::file_name(p.shard.index, p.shard.count)),
+            message: e.to_string(),
+        })?
+        .trains_dir;
     Ok(Inputs {
         inventory: inv,
         codes_dir: codes_dir.map_or_else(|| recorded_dir.to_path_buf(), Path::to_path_buf),
+        trains_dir,
     })
 }
 

@@ -196,7 +196,12 @@ pub fn verify(
         return Ok(report);
     }
     let ci = m.command_inputs()?;
-    let inv = inventory::load(&ci.inventory)?;
+    let library = ci
+        .trains_dir
+        .as_deref()
+        .map(crate::model::library::TrainLibrary::load_dir)
+        .transpose()?;
+    let inv = inventory::load_with_library(&ci.inventory, library.as_ref())?;
     let codes = crate::codes::load_dir(&ci.codes_dir)?;
     // Everything a re-run needs is refused now if it is out of bounds: the bridges and
     // tracks the stored runs name, their speeds by the crossing rule, and the whole

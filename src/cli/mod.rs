@@ -590,6 +590,7 @@ fn cmd_assess(a: &AssessArgs) -> anyhow::Result<u8> {
     results.invalid_bridges = invalid.iter().map(ToString::to_string).collect();
     results.manifest = Some(output::manifest(
         &a.inventory,
+        &inv,
         &a.codes,
         &codes,
         &overrides,

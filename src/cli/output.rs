@@ -64,7 +64,12 @@ pub(crate) fn parse_formats(values: &[String]) -> anyhow::Result<Vec<Format>> {
 }
 
 /// The canonical command that reproduces an assessment (see [`spancheck::manifest`]).
-pub(crate) fn canonical_command(inventory: &Path, codes_dir: &Path, o: &Overrides) -> Vec<String> {
+pub(crate) fn canonical_command(
+    inventory: &Path,
+    codes_dir: &Path,
+    trains_dir: Option<&Path>,
+    o: &Overrides,
+) -> Vec<String> {
     let mut c = vec![
         "spancheck".to_string(),
         "assess".to_string(),
@@ -72,6 +77,10 @@ pub(crate) fn canonical_command(inventory: &Path, codes_dir: &Path, o: &Override
         "--codes".to_string(),
         codes_dir.display().to_string(),
     ];
+    if let Some(d) = trains_dir {
+        c.push("--trains".into());
+        c.push(d.display().to_string());
+    }
     if let Some((a, b, s)) = o.speeds_m_per_s {
         c.push("--speeds".into());
         c.push(format!("{a}:{b}:{s}"));
@@ -94,20 +103,29 @@ pub(crate) fn canonical_command(inventory: &Path, codes_dir: &Path, o: &Override
     c
 }
 
-/// The manifest of an assessment of `inventory` with the tables in `codes_dir`: every loaded
-/// table is hashed (bridges may name their own rule sets, and a shard must not record fewer
-/// tables than its siblings because it holds other bridges).
+/// The manifest of an assessment of `inventory` (loaded as `inv`) with the tables in
+/// `codes_dir`: every loaded table is hashed (bridges may name their own rule sets, and a
+/// shard must not record fewer tables than its siblings because it holds other bridges), and
+/// so is every train library file the sweep reads; the command then names the library's
+/// directory, so that `verify` and `merge` load the same library.
 pub(crate) fn manifest(
     inventory: &Path,
+    inv: &Inventory,
     codes_dir: &Path,
     codes: &Codes,
     overrides: &Overrides,
 ) -> anyhow::Result<Manifest> {
     let tables: Vec<&Path> = codes.sets.iter().map(|s| s.file.as_path()).collect();
+    let library = inv.library_files_used();
+    let trains_dir = match (&inv.library, library.is_empty()) {
+        (Some(l), false) => Some(l.dir.as_path()),
+        _ => None,
+    };
     Ok(Manifest::new(
         inventory,
         &tables,
-        canonical_command(inventory, codes_dir, overrides),
+        &library,
+        canonical_command(inventory, codes_dir, trains_dir, overrides),
     )?)
 }
 

@@ -134,10 +134,16 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> anyhow::Result<u8> {
         Err(e) => return Err(Error::from(e).into()),
     };
     // The shards set invalid bridges aside only under --keep-going; load the same way.
+    // The train library the shards read (its files' hashes were checked above).
+    let library = inputs
+        .trains_dir
+        .as_deref()
+        .map(spancheck::model::library::TrainLibrary::load_dir)
+        .transpose()?;
     let inv = if first.results.invalid_bridges.is_empty() {
-        inventory::load(&inputs.inventory)?
+        inventory::load_with_library(&inputs.inventory, library.as_ref())?
     } else {
-        inventory::load_keep_going(&inputs.inventory)?.0
+        inventory::load_keep_going_with_library(&inputs.inventory, library.as_ref())?.0
     };
     let codes = spancheck::codes::load_dir(&inputs.codes_dir).map_err(Error::from)?;
     let overrides = first.overrides.clone();

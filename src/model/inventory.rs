@@ -541,6 +541,7 @@ fn parse_impl(
             first_vehicle,
             first_train,
             train_files: lib.trains.iter().map(|(_, f)| f.clone()).collect(),
+            vehicle_files: lib.vehicles.iter().map(|(_, f)| f.clone()).collect(),
         }
     });
     let mut tracks = Vec::with_capacity(raw.tracks.len());

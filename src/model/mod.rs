@@ -129,6 +129,9 @@ pub struct LibraryUse {
     pub first_train: usize,
     /// The file of each library train, in [`Inventory::trains`] order from `first_train`.
     pub train_files: Vec<std::path::PathBuf>,
+    /// The file of each library vehicle, in [`Inventory::vehicles`] order from
+    /// `first_vehicle`.
+    pub vehicle_files: Vec<std::path::PathBuf>,
 }
 
 /// One line of a report's sign-off block.
@@ -280,6 +283,34 @@ impl Inventory {
             }
             _ => Some(self.path.as_path()),
         }
+    }
+
+    /// The train library files an assessment of this inventory reads: those defining a train
+    /// of the sweep ([`Sweep::trains`]) or a vehicle of one of its coaches; sorted, without
+    /// repeats; empty when the sweep uses nothing of the library. A results manifest hashes
+    /// them as it hashes the inventory, so that `verify` sees a changed library train.
+    #[must_use]
+    pub fn library_files_used(&self) -> Vec<std::path::PathBuf> {
+        let Some(l) = &self.library else {
+            return Vec::new();
+        };
+        let mut files: Vec<std::path::PathBuf> = Vec::new();
+        for id in &self.sweep.trains {
+            let Some(i) = self.trains.iter().position(|t| &t.id == id) else {
+                continue;
+            };
+            if i >= l.first_train {
+                files.extend(l.train_files.get(i - l.first_train).cloned());
+            }
+            for c in &self.trains[i].coaches {
+                if c.vehicle >= l.first_vehicle {
+                    files.extend(l.vehicle_files.get(c.vehicle - l.first_vehicle).cloned());
+                }
+            }
+        }
+        files.sort();
+        files.dedup();
+        files
     }
 
     /// The track class with this id.

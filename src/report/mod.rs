@@ -437,6 +437,7 @@ fn appendix(inp: &Inputs<'_>, bridges: &[BridgeSection]) -> Appendix {
             ],
             std::iter::once(&m.inventory)
                 .chain(&m.rule_tables)
+                .chain(&m.train_library)
                 .map(|f| Item::new(f.path.clone(), f.sha256.clone()))
                 .collect(),
         ),

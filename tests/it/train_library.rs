@@ -145,6 +145,7 @@ fn an_inventory_uses_library_vehicles_and_trains() {
 trains = [\"HSLM-A1\", \"HSLM-A7\", \"ONE\"]
 model = \"moving-force\"
 irregularity_class = 0
+irregularity_class = 0
 
 [[train]]
 id = \"MINE\"
@@ -163,6 +164,11 @@ characteristic_length_m = 24.0
     let mine = inv.train("MINE").unwrap();
     assert_eq!(mine.layout(&inv.vehicles).axles.len(), 6 + 12);
     assert_eq!(inv.train_file("MINE"), Some(Path::new("inv.toml")));
+    // What an assessment reads of the library: the file of the sweep's two HSLM trains
+    // (ONE is the inventory's own); MINE's library vehicles are not swept.
+    let used = inv.library_files_used();
+    assert_eq!(used.len(), 1, "{used:?}");
+    assert!(used[0].ends_with("en1991-2-hslm.toml"), "{used:?}");
     assert!(inv
         .train_file("HSLM-A1")
         .unwrap()
@@ -320,4 +326,138 @@ fn library_errors_name_file_line_and_key() {
     let _ = std::fs::remove_dir_all(&d);
     let missing = TrainLibrary::load_dir(Path::new("/nonexistent/trains")).unwrap_err();
     assert!(missing.is_input(), "{missing}");
+}
+
+/// An assessment of library trains records the library files it read (their SHA-256 and the
+/// directory, as `--trains` of the canonical command), so that `verify` re-runs with the same
+/// library and refuses a changed one, and `merge` loads it for the shards.
+#[test]
+fn verify_and_merge_follow_the_train_library_the_assessment_read() {
+    let dir = temp_dir("manifest");
+    let lib = dir.join("lib");
+    std::fs::create_dir_all(&lib).unwrap();
+    for e in std::fs::read_dir(repo("trains")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, lib.join(p.file_name().unwrap())).unwrap();
+    }
+    let inv = dir.join("inv.toml");
+    std::fs::write(
+        &inv,
+        format!(
+            "{BRIDGE}
+[assessment]
+governing_rule_sets = [\"EN1991-2\"]
+
+[sweep]
+speed_min_m_per_s = 60.0
+speed_max_m_per_s = 70.0
+speed_step_m_per_s = 10.0
+tracks = [\"none\"]
+train = \"HSLM-A1\"
+model = \"moving-force\"
+irregularity_class = 0
+proposed_speed_kmh = 200.0
+resonance_refinement = false
+"
+        ),
+    )
+    .unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let (inv_s, lib_s) = (s(&inv), s(&lib));
+    let run = |args: &[&str]| {
+        let (code, so, se) = crate::common::spancheck(args);
+        assert!(code == 0 || code == 1, "{args:?}: {so}{se}");
+        code
+    };
+    let out = dir.join("out");
+    let code = run(&[
+        "assess",
+        &inv_s,
+        "--trains",
+        &lib_s,
+        "--tracks",
+        "none",
+        "--out",
+        &s(&out),
+        "--format",
+        "json",
+        "--quiet",
+    ]);
+    let results = out.join("results.json");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&results).unwrap()).unwrap();
+    let m = &r["manifest"];
+    let files = m["train_library"]
+        .as_array()
+        .expect("train_library recorded");
+    assert_eq!(files.len(), 1, "{m}");
+    assert_eq!(
+        files[0]["path"].as_str().unwrap(),
+        s(&lib.join("en1991-2-hslm.toml"))
+    );
+    let cmd: Vec<&str> = m["command"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let at = cmd.iter().position(|c| *c == "--trains").expect("--trains");
+    assert_eq!(cmd[at + 1], lib_s);
+
+    // verify re-runs with the recorded library: bit for bit.
+    let (v, so, se) = crate::common::spancheck(&["verify", &s(&results), "--all", "--quiet"]);
+    assert_eq!(v, 0, "{so}{se}");
+
+    // merge of a 1-of-1 shard loads the library and gives the unsharded results.
+    let parts = dir.join("parts");
+    let shard_code = run(&[
+        "assess",
+        &inv_s,
+        "--trains",
+        &lib_s,
+        "--tracks",
+        "none",
+        "--out",
+        &s(&parts),
+        "--shard",
+        "1/1",
+        "--quiet",
+    ]);
+    assert_eq!(shard_code, code);
+    let merged = dir.join("merged");
+    let merge_code = run(&[
+        "merge",
+        &s(&parts),
+        "--out",
+        &s(&merged),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(merge_code, code);
+    assert_eq!(
+        std::fs::read(merged.join("results.json")).unwrap(),
+        std::fs::read(&results).unwrap()
+    );
+
+    // A changed library file: verify names it and does not re-run; merge refuses it.
+    let hslm = lib.join("en1991-2-hslm.toml");
+    let mut text = std::fs::read_to_string(&hslm).unwrap();
+    text.push_str("# edited\n");
+    std::fs::write(&hslm, text).unwrap();
+    let (v, so, se) = crate::common::spancheck(&["verify", &s(&results), "--quiet"]);
+    assert_eq!(v, 1, "{so}{se}");
+    assert!(
+        format!("{so}{se}").contains("en1991-2-hslm.toml"),
+        "{so}{se}"
+    );
+    let (mc, so, se) = crate::common::spancheck(&[
+        "merge",
+        &s(&parts),
+        "--out",
+        &s(&dir.join("merged-2")),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(mc, 2, "{so}{se}");
+    assert!(se.contains("en1991-2-hslm.toml"), "{se}");
 }
