@@ -145,7 +145,6 @@ fn an_inventory_uses_library_vehicles_and_trains() {
 trains = [\"HSLM-A1\", \"HSLM-A7\", \"ONE\"]
 model = \"moving-force\"
 irregularity_class = 0
-irregularity_class = 0
 
 [[train]]
 id = \"MINE\"
