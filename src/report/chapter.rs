@@ -383,7 +383,7 @@ pub(crate) fn rule_clause(codes: &Codes, id: &str) -> (String, String) {
     match codes.rule(id) {
         Some(rule) => (
             format!("{} ({}) {}", rule.document, rule.edition, rule.clause),
-            format!("{} ({})", rule.quantity.id(), rule.unit),
+            format!("{} ({})", rule.quantity.id(), unit_text(&rule.unit)),
         ),
         None => match id {
             "SPANCHECK-RUN" => (
@@ -551,14 +551,48 @@ fn range_text(sc: &crate::compliance::ScopeLimit) -> String {
     }
 }
 
-/// " unit" for a value, or "" for a dimensionless one.
+/// " unit" for a value, or "" for a dimensionless one, as a reader writes it ([`unit_text`]).
 fn unit_suffix(u: Option<&str>) -> String {
     u.filter(|u| !u.is_empty() && *u != "-")
-        .map_or(String::new(), |u| format!(" {u}"))
+        .map_or(String::new(), |u| format!(" {}", unit_text(u)))
+}
+
+/// A unit as the report prints it: the tables' and the results' ASCII powers (`m/s^2`,
+/// `m^3`) as superscripts (`m/s²`); other powers (`m/s^1.75`) stay as written.
+pub(crate) fn unit_text(u: &str) -> String {
+    let mut out = String::with_capacity(u.len());
+    let mut chars = u.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '^' {
+            let mut digits = String::new();
+            while let Some(d) = chars
+                .peek()
+                .copied()
+                .filter(|d| d.is_ascii_digit() || *d == '-' || *d == '.')
+            {
+                digits.push(d);
+                chars.next();
+            }
+            match digits.as_str() {
+                "2" => out.push('²'),
+                "3" => out.push('³'),
+                "4" => out.push('⁴'),
+                "-1" => out.push_str("⁻¹"),
+                "-2" => out.push_str("⁻²"),
+                _ => {
+                    out.push('^');
+                    out.push_str(&digits);
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// A governing rule in short: "ID (set): value > limit unit, utilisation u".
-fn rule_short(r: &GoverningRule, cause: LimitedBy) -> String {
+pub(crate) fn rule_short(r: &GoverningRule, cause: LimitedBy) -> String {
     let unit = unit_suffix(r.unit.as_deref());
     if cause == LimitedBy::Validity {
         return format!(
@@ -682,7 +716,11 @@ pub(crate) fn governing_case(
     let margin_factor = inp.results.settings.speed_margin_factor;
     let unit = unit_suffix(r.unit.as_deref());
     let quantity = match r.quantity {
-        Some(q) => format!("{} ({})", q.id(), r.unit.as_deref().unwrap_or(q.unit())),
+        Some(q) => format!(
+            "{} ({})",
+            q.id(),
+            unit_text(r.unit.as_deref().unwrap_or(q.unit()))
+        ),
         None => rule_clause(inp.codes, &r.rule_id).1,
     };
     let (relation, _) = relation(r, g.cause);
@@ -957,7 +995,7 @@ fn band_row(speed: f64, c: &crate::compliance::CharacteristicValue, governing: b
     BandRow {
         speed_kmh: fixed(speed * 3.6, 1),
         speed_m_per_s: fixed(speed, 2),
-        quantity: format!("{} ({})", c.quantity.id(), c.quantity.unit()),
+        quantity: format!("{} ({})", c.quantity.id(), unit_text(c.quantity.unit())),
         value: sig(c.value),
         track: c.track.clone(),
         seed: c.seed.map_or_else(|| "-".into(), |s| s.to_string()),
@@ -975,7 +1013,7 @@ fn solution_row(c: &SolutionCheck) -> SolutionRow {
     SolutionRow {
         case: c.case.clone(),
         at: format!("{}, track {}", kmh_text(c.speed_m_per_s), c.track),
-        quantity: format!("{} ({})", c.quantity.id(), c.quantity.unit()),
+        quantity: format!("{} ({})", c.quantity.id(), unit_text(c.quantity.unit())),
         resolution: format!("dt {} s, h {} m", sig(c.dt_s), sig(c.element_length_m)),
         base: sig(c.base),
         half_dt: format!("{} ({} %)", opt(c.half_dt, sig), pct(c.relative_change_dt)),
@@ -1385,7 +1423,7 @@ pub(crate) fn bridge_section(
                  ({}) over the seeds of the track class that sets it, and the band of those \
                  samples",
                 q.id(),
-                q.unit(),
+                unit_text(q.unit()),
                 settings.seed_statistic.word()
             ),
             rows,
@@ -1498,6 +1536,18 @@ mod tests {
     use crate::codes::Confidence;
     use crate::compliance::ScopeLimit;
 
+    #[test]
+    fn units_print_their_powers_as_superscripts() {
+        assert_eq!(unit_text("m/s^2"), "m/s²");
+        assert_eq!(unit_text("N/m^2"), "N/m²");
+        assert_eq!(unit_text("m^4"), "m⁴");
+        assert_eq!(unit_text("m/s^1.75"), "m/s^1.75");
+        assert_eq!(unit_text("dB re 1e-6 m/s^2"), "dB re 1e-6 m/s²");
+        assert_eq!(unit_text("-"), "-");
+        assert_eq!(unit_suffix(Some("m/s^2")), " m/s²");
+        assert_eq!(unit_suffix(Some("-")), "");
+    }
+
     fn rule(id: &str, value: f64, limit: f64) -> GoverningRule {
         GoverningRule {
             rule_id: id.into(),
@@ -1532,10 +1582,10 @@ mod tests {
         let t = governing_text(&g);
         for needle in [
             "A (EN1990-A2, limit; EN 1990 Annex A2 (2002/A1:2005) A2.4.4.2.1)",
-            "4.2 m/s^2 > 3.5 m/s^2",
+            "4.2 m/s² > 3.5 m/s²",
             "utilisation 1.200",
             "at 220.1 km/h (61.14 m/s), track R2, seed 4",
-            "tied with B (EN1990-A2): 4.2 m/s^2 > 3.5 m/s^2",
+            "tied with B (EN1990-A2): 4.2 m/s² > 3.5 m/s²",
         ] {
             assert!(t.contains(needle), "{needle:?} not in {t:?}");
         }
@@ -1546,7 +1596,7 @@ mod tests {
             tied_with: Vec::new(),
             ..g
         };
-        assert!(governing_text(&end).contains("2.8 m/s^2 ≤ 3.5 m/s^2"));
+        assert!(governing_text(&end).contains("2.8 m/s² ≤ 3.5 m/s²"));
     }
 
     #[test]

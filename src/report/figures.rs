@@ -22,6 +22,7 @@ use super::plot::{self, Chart, Curve, Marker, MarkerKind, Rug, Style};
 use super::{fixed, sig, Figure, Inputs};
 use crate::assess::{BridgeResult, RunResult};
 use crate::codes::{Codes, Quantity};
+use crate::compliance::SeedStatistic;
 use crate::error::Result;
 use crate::fe::modes;
 use crate::signal::spectrum::{amplitude_spectrum, Window};
@@ -54,31 +55,75 @@ fn metric_of(run: &RunResult, key: &str) -> Option<f64> {
     }
 }
 
-/// A metric versus speed over the runs `pick` selects, the maximum over their seeds: a
-/// speed at which any selected run did not complete normally gives no point (a NaN, which
-/// breaks the line) and goes to the returned rug.
+/// How the curves reduce the irregularity seeds of one speed and track class: the statistic
+/// the verdicts use (so that a curve crosses a limit where the verdict does), or, on a smooth
+/// rail, the single run's value.
+#[derive(Clone, Copy)]
+struct Reduce(Option<SeedStatistic>);
+
+impl Reduce {
+    fn of(settings: &crate::assess::Settings) -> Reduce {
+        Reduce((!settings.seeds.is_empty()).then_some(settings.seed_statistic))
+    }
+
+    /// The caption's words for it (empty on a smooth rail).
+    fn caption(self) -> String {
+        match self.0 {
+            Some(st) => format!(
+                " (the characteristic value over the irregularity seeds, {}, the value the verdicts use)",
+                st.word()
+            ),
+            None => String::new(),
+        }
+    }
+
+    /// The value of one speed and track from its samples; `None` when the statistic is not
+    /// defined for that many samples (the verdict then has no value there either).
+    fn value(self, samples: &[f64]) -> Option<f64> {
+        match self.0 {
+            Some(st) => st.characteristic(samples).ok(),
+            None => samples.iter().copied().reduce(f64::max),
+        }
+    }
+}
+
+/// A metric versus speed over the runs `pick` selects: per track class the characteristic
+/// value over its seeds ([`Reduce`]), then the largest over the track classes. A speed at which
+/// any selected run did not complete normally gives no point (a NaN, which breaks the line)
+/// and goes to the returned rug.
 fn series(
     b: &BridgeResult,
     pick: impl Fn(&RunResult) -> bool,
     key: &str,
     scale: f64,
+    reduce: Reduce,
 ) -> (Points, Points) {
-    let mut by_speed: BTreeMap<u64, (f64, f64, bool)> = BTreeMap::new();
+    type Samples<'a> = BTreeMap<&'a str, Vec<f64>>;
+    let mut by_speed: BTreeMap<u64, (f64, Samples<'_>, bool)> = BTreeMap::new();
     for run in b.runs.iter().filter(|r| pick(r)) {
         let e = by_speed.entry(run.speed_m_per_s.to_bits()).or_insert((
             run.speed_m_per_s,
-            f64::NEG_INFINITY,
+            BTreeMap::new(),
             false,
         ));
         if run.status == "ok" {
             if let Some(y) = metric_of(run, key) {
-                e.1 = e.1.max(y * scale);
+                e.1.entry(run.track.as_str()).or_default().push(y * scale);
             }
         } else {
             e.2 = true;
         }
     }
-    let mut pts: Vec<(f64, f64, bool)> = by_speed.into_values().collect();
+    let mut pts: Vec<(f64, f64, bool)> = by_speed
+        .into_values()
+        .map(|(v, tracks, bad)| {
+            let y = tracks
+                .values()
+                .filter_map(|samples| reduce.value(samples))
+                .fold(f64::NEG_INFINITY, f64::max);
+            (v, y, bad)
+        })
+        .collect();
     pts.sort_by(|a, c| a.0.total_cmp(&c.0));
     let missing: Vec<f64> = pts.iter().filter(|p| p.2).map(|p| p.0).collect();
     let present: Vec<f64> = pts.iter().filter(|p| !p.2).map(|p| p.0).collect();
@@ -91,12 +136,19 @@ fn series(
     (points, rug)
 }
 
-/// One curve per track class (maximum over seeds) and one row of rug marks: the speeds at
-/// which a run on any track class did not complete normally (each curve shows its own gaps).
-fn per_track(b: &BridgeResult, tracks: &[String], key: &str, scale: f64) -> (Vec<Curve>, Vec<Rug>) {
+/// One curve per track class (the characteristic value over seeds) and one row of rug
+/// marks: the speeds at which a run on any track class did not complete normally (each curve
+/// shows its own gaps).
+fn per_track(
+    b: &BridgeResult,
+    tracks: &[String],
+    key: &str,
+    scale: f64,
+    reduce: Reduce,
+) -> (Vec<Curve>, Vec<Rug>) {
     let mut curves = Vec::new();
     for t in tracks {
-        let (points, _) = series(b, |r| &r.track == t, key, scale);
+        let (points, _) = series(b, |r| &r.track == t, key, scale, reduce);
         curves.push(Curve {
             label: format!("track {t}"),
             points,
@@ -107,7 +159,7 @@ fn per_track(b: &BridgeResult, tracks: &[String], key: &str, scale: f64) -> (Vec
             },
         });
     }
-    let (_, spans) = series(b, |r| tracks.contains(&r.track), key, scale);
+    let (_, spans) = series(b, |r| tracks.contains(&r.track), key, scale, reduce);
     let rugs = if spans.is_empty() {
         Vec::new()
     } else {
@@ -267,11 +319,13 @@ pub(crate) fn bridge_figures(
     };
     let marks = "Vertical lines: proposed speed (black), permissible speed (green), resonance \
                  speeds v_n = f1·Lc/n (grey dotted, with n).";
+    let reduce = Reduce::of(&inp.results.settings);
+    let per_seed = reduce.caption();
     // Seed Fig. 8.
-    let (curves, rugs) = per_track(b, tracks, "max_midspan_displacement_m", 1e3);
+    let (curves, rugs) = per_track(b, tracks, "max_midspan_displacement_m", 1e3, reduce);
     push(
         "displacement",
-        format!("Maximum midspan displacement versus speed, one curve per track class (maximum over irregularity seeds) (seed Fig. 8a). {marks} ×: speeds at which a run lost wheel contact or failed; that track's curve has no value there."),
+        format!("Maximum midspan displacement versus speed, one curve per track class{per_seed} (seed Fig. 8a). {marks} ×: speeds at which a run lost wheel contact or failed; that track's curve has no value there."),
         &speed_chart(
             format!("{} — maximum midspan displacement", b.id),
             "max midspan displacement (mm)",
@@ -281,11 +335,17 @@ pub(crate) fn bridge_figures(
             true,
         ),
     );
-    let (mut acc, rugs) = per_track(b, tracks, "deck_acceleration_filtered_m_per_s2", 1.0);
+    let (mut acc, rugs) = per_track(
+        b,
+        tracks,
+        "deck_acceleration_filtered_m_per_s2",
+        1.0,
+        reduce,
+    );
     acc.extend(limit_curves(codes, b, &[Quantity::DeckAcceleration]));
     push(
         "acceleration",
-        format!("Deck midspan acceleration (EN 1990 A2 filtered peak) versus speed, with the applied deck-acceleration limits, dashed and labelled (seed Fig. 8b). {marks}"),
+        format!("Deck acceleration (EN 1990 A2 filtered peak, the largest over every deck node) versus speed, one curve per track class{per_seed}, with the applied deck-acceleration limits, dashed and labelled (seed Fig. 8b). {marks}"),
         &speed_chart(
             format!("{} — deck acceleration", b.id),
             "deck acceleration (m/s²)",
@@ -354,12 +414,20 @@ pub(crate) fn bridge_figures(
             }
             None => (Vec::new(), Vec::new()),
         };
-        // Where the front axle is over the bearings, and where a wheel lost contact.
-        let approach = if key.track == "none" {
-            0.0
+        // Where the front axle is over the bearings, and where a wheel lost contact. The
+        // run's clock starts with the front axle at the start of the modelled track, or, on an
+        // irregular rail, the lead-in before it (`assess` runs every irregular case with it).
+        let lead_in = if inp.results.settings.irregularity_class.is_some() {
+            crate::solver::IRREGULARITY_LEAD_IN_M
         } else {
-            inp.results.settings.approach_length_m
+            0.0
         };
+        let approach = lead_in
+            + if key.track == "none" {
+                0.0
+            } else {
+                inp.results.settings.approach_length_m
+            };
         let v = key.speed_m_per_s;
         let mut hmarks = vec![
             Marker {
@@ -444,11 +512,11 @@ pub(crate) fn bridge_figures(
         );
     }
     // Seed Fig. 10.
-    let (mut imp, rugs) = per_track(b, tracks, "impact_factor", 1.0);
+    let (mut imp, rugs) = per_track(b, tracks, "impact_factor", 1.0, reduce);
     imp.extend(limit_curves(codes, b, &[Quantity::ImpactFactor]));
     push(
         "impact",
-        format!("Impact factor I = (d_dyn − d_sta)/d_sta versus speed against the applied code limits, dashed and labelled (\"(info)\": a rule of an informative set, or one that does not govern this bridge); limits that coincide are drawn once with every rule id (seed Fig. 10). {marks}"),
+        format!("Impact factor I = (d_dyn − d_sta)/d_sta versus speed, one curve per track class{per_seed}, against the applied code limits, dashed and labelled (\"(info)\": a rule of an informative set, or one that does not govern this bridge); limits that coincide are drawn once with every rule id (seed Fig. 10). {marks}"),
         &speed_chart(
             format!("{} — impact factor", b.id),
             "impact factor I (-)",
@@ -459,8 +527,8 @@ pub(crate) fn bridge_figures(
         ),
     );
     // Seed Fig. 11: vibration levels and the FTA spectrum.
-    let (wk, wk_rug) = series(b, |_| true, "iso2631_wk_level_db", 1.0);
-    let (vlz, _) = series(b, |_| true, "gb10070_vlz_db", 1.0);
+    let (wk, wk_rug) = series(b, |_| true, "iso2631_wk_level_db", 1.0, reduce);
+    let (vlz, _) = series(b, |_| true, "gb10070_vlz_db", 1.0, reduce);
     let mut lev = vec![
         Curve {
             label: "ISO 2631-1 Wk level (max over tracks)".into(),
@@ -494,7 +562,7 @@ pub(crate) fn bridge_figures(
     };
     push(
         "levels",
-        format!("Deck vibration level versus speed: ISO 2631-1 Wk-weighted level and GB 10070 VLz (dB re 1e-6 m/s²), maximum over track classes and seeds, against the applied GB 10070 zone limit (seed Fig. 11a). {marks}{ref_text}"),
+        format!("Deck vibration level versus speed: ISO 2631-1 Wk-weighted level and GB 10070 VLz (dB re 1e-6 m/s²), the largest over the track classes{per_seed}, against the applied GB 10070 zone limit (seed Fig. 11a). {marks}{ref_text}"),
         &speed_chart(
             format!("{} — vibration level", b.id),
             "level (dB re 1e-6 m/s²)",
@@ -536,11 +604,11 @@ pub(crate) fn bridge_figures(
         );
     }
     // Seed Fig. 12.
-    let (mut wz, rugs) = per_track(b, tracks, "sperling_wz", 1.0);
+    let (mut wz, rugs) = per_track(b, tracks, "sperling_wz", 1.0, reduce);
     wz.extend(limit_curves(codes, b, &[Quantity::SperlingWz]));
     push(
         "sperling",
-        format!("Sperling ride index Wz (worst coach, vertical) versus speed against the applied limits; comfort scale: Wz < 1 just noticeable, 2 clearly noticeable, 2.5 more pronounced but not unpleasant, 3 strong, irregular but tolerable, 3.25 very irregular, 3.5 extremely irregular, unpleasant (seed Fig. 12). {marks}"),
+        format!("Sperling ride index Wz (worst coach, vertical) versus speed, one curve per track class{per_seed}, against the applied limits; comfort scale: Wz < 1 just noticeable, 2 clearly noticeable, 2.5 more pronounced but not unpleasant, 3 strong, irregular but tolerable, 3.25 very irregular, 3.5 extremely irregular, unpleasant (seed Fig. 12). {marks}"),
         &speed_chart(
             format!("{} — Sperling ride index", b.id),
             "Sperling Wz (-)",
@@ -652,12 +720,13 @@ fn fta_curves(codes: &Codes, bands: &[(f64, f64)]) -> Vec<Curve> {
 /// against its span.
 pub(crate) fn comparison(inp: &Inputs<'_>) -> Vec<Figure> {
     let r = inp.results;
+    let reduce = Reduce::of(&r.settings);
     let mut figs = Vec::new();
     if r.bridges.len() > 1 && r.bridges.len() <= MAX_COMPARISON_CURVES {
         let mut curves = Vec::new();
         let mut rugs = Vec::new();
         for (i, b) in r.bridges.iter().enumerate() {
-            let (points, rug) = series(b, |_| true, "impact_factor", 1.0);
+            let (points, rug) = series(b, |_| true, "impact_factor", 1.0, reduce);
             curves.push(Curve {
                 label: b.id.clone(),
                 points,
@@ -671,7 +740,7 @@ pub(crate) fn comparison(inp: &Inputs<'_>) -> Vec<Figure> {
             }
         }
         let chart = Chart {
-            title: "Impact factor of every bridge (maximum over track classes and seeds)".into(),
+            title: "Impact factor of every bridge (largest over track classes)".into(),
             x_label: "train speed v (m/s)".into(),
             y_label: "impact factor I (-)".into(),
             curves,
@@ -682,7 +751,7 @@ pub(crate) fn comparison(inp: &Inputs<'_>) -> Vec<Figure> {
             ..Chart::default()
         };
         figs.push(Figure {
-            caption: "Impact factor I = (d_dyn − d_sta)/d_sta versus speed, one curve per bridge, maximum over track classes and irregularity seeds (the seed paper's Fig. 10 compares its spans in panels a–c). ×: a run lost wheel contact or failed at that speed, no value drawn.".into(),
+            caption: format!("Impact factor I = (d_dyn − d_sta)/d_sta versus speed, one curve per bridge, the largest over the track classes{} (the seed paper's Fig. 10 compares its spans in panels a–c). ×: a run lost wheel contact or failed at that speed, no value drawn.", reduce.caption()),
             file: "inventory-impact.svg".into(),
             svg: chart.to_svg(),
         });

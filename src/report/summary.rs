@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::chapter::{verdict_class, verdict_word};
+use super::chapter::{self, verdict_class, verdict_word};
 use super::{fixed, sig, BridgeSection, DesignBasis, Inputs};
 use crate::assess::{AssessResults, BridgeResult};
 use crate::compliance::{LimitedBy, Verdict};
@@ -195,8 +195,9 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
         else {
             continue;
         };
+        let fails_on = fails_on_other_rule(b);
         out.push(format!(
-            "{}{}: {} against the proposed {} km/h; governed by {}{}.",
+            "{}{}: {} against the proposed {} km/h; governed by {}{}{fails_on}.",
             if not_passing == 0 {
                 "Smallest margin, "
             } else {
@@ -218,11 +219,45 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
     }
     if not_passing > MAX_NAMED {
         out.push(format!(
-            "… and {} more bridges that do not pass (see the inventory table).",
-            not_passing - MAX_NAMED
+            "… and {} more {} that {} not pass (see the inventory table).",
+            not_passing - MAX_NAMED,
+            if not_passing - MAX_NAMED == 1 {
+                "bridge"
+            } else {
+                "bridges"
+            },
+            if not_passing - MAX_NAMED == 1 {
+                "does"
+            } else {
+                "do"
+            }
         ));
     }
     out
+}
+
+/// "; at the proposed speed it fails on RULE (SET): value > limit … at v km/h" for a bridge
+/// that fails at its proposed speed on another rule than the one that sets its permissible
+/// speed (e.g. a rule's scope ends below the proposed speed, and a limit is exceeded above
+/// it); empty otherwise.
+fn fails_on_other_rule(b: &BridgeResult) -> String {
+    b.at_proposed_speed
+        .worst
+        .as_ref()
+        .filter(|w| {
+            b.at_proposed_speed.verdict == Verdict::Fail
+                && w.cause == LimitedBy::Failure
+                && b.governing.as_ref().is_none_or(|bg| {
+                    bg.cause != LimitedBy::Failure || bg.rule.rule_id != w.rule.rule_id
+                })
+        })
+        .map_or(String::new(), |w| {
+            format!(
+                "; at the proposed speed it fails on {} at {} km/h",
+                chapter::rule_short(&w.rule, LimitedBy::Failure),
+                fixed(w.speed_kmh, 1)
+            )
+        })
 }
 
 /// "failure", "the end of RULE's range of validity", "the end of the sweep".
@@ -377,15 +412,16 @@ pub(crate) fn executive_summary(
             },
             fixed(b.proposed_speed_kmh, 1),
             gov.map_or_else(
-                || ".".to_string(),
+                || format!("{}.", fails_on_other_rule(b)),
                 |g| format!(
-                    "; governed by {}{}.",
+                    "; governed by {}{}{}.",
                     g.short,
                     if g.refined {
                         " (the refined value of the solution check)"
                     } else {
                         ""
-                    }
+                    },
+                    fails_on_other_rule(b)
                 )
             )
         ));

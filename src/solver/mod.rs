@@ -149,8 +149,10 @@ pub fn run_steps(t_exit_s: f64, f1_hz: f64, dt_s: f64) -> usize {
 /// 60 m the ramp's curvature, ≈ A·π²/(2·60²) = 1.4e-3·A per m², is of the order of the 300 m
 /// wave's own (A·(2π/300)² = 4.4e-4·A), and at the seed study's speeds the transient has
 /// 0.7–2 s to decay before the first coach reaches the comfort window (bridge ± 20 m). The
-/// steps cost ≈ 20 % more for a 240 m train; the test `wz_moves_little_when_the_approach_
-/// doubles` (tests/it/comfort_window.rs) is the evidence.
+/// steps cost ≈ 20 % more for a 240 m train. What it does not cure: Wz still moves by 2–15 %
+/// when the modelled approach doubles, because the carbody also carries the change of support
+/// at the start of the modelled track into its window (`docs/model.md` §13, limitation 8;
+/// open work of issue 24).
 pub const IRREGULARITY_LEAD_IN_M: f64 = 60.0;
 
 /// Wavelength at which the irregularity is split for the lead-in, m: the waves at least this
