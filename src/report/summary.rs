@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::chapter::{self, verdict_class, verdict_word};
 use super::{fixed, sig, BridgeSection, DesignBasis, Inputs};
-use crate::assess::{AssessResults, BridgeResult};
+use crate::assess::{AssessResults, BridgeResult, Governing, SpeedVerdict};
 use crate::compliance::{LimitedBy, Verdict};
 
 /// Most bridges named in one sentence of the executive summary.
@@ -241,14 +241,18 @@ pub(crate) fn key_findings(r: &AssessResults, bridges: &[BridgeSection]) -> Vec<
 /// speed (e.g. a rule's scope ends below the proposed speed, and a limit is exceeded above
 /// it); empty otherwise.
 fn fails_on_other_rule(b: &BridgeResult) -> String {
-    b.at_proposed_speed
-        .worst
+    failure_beside(&b.at_proposed_speed, b.governing.as_ref())
+}
+
+/// [`fails_on_other_rule`] from the verdict at the proposed speed and the governing case.
+fn failure_beside(at: &SpeedVerdict, governing: Option<&Governing>) -> String {
+    at.worst
         .as_ref()
         .filter(|w| {
-            b.at_proposed_speed.verdict == Verdict::Fail
+            at.verdict == Verdict::Fail
                 && w.cause == LimitedBy::Failure
-                && b.governing.as_ref().is_none_or(|bg| {
-                    bg.cause != LimitedBy::Failure || bg.rule.rule_id != w.rule.rule_id
+                && governing.is_none_or(|g| {
+                    g.cause != LimitedBy::Failure || g.rule.rule_id != w.rule.rule_id
                 })
         })
         .map_or(String::new(), |w| {
@@ -607,4 +611,83 @@ pub(crate) fn executive_summary(
         ));
     }
     (out, rec)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The failure named beside the governing case, on hand-made records.
+    use super::*;
+    use crate::assess::GoverningRule;
+    use crate::codes::Kind;
+    use crate::compliance::{SpeedState, SpeedVerdicts};
+
+    fn rule(id: &str, value: f64, limit: f64) -> GoverningRule {
+        GoverningRule {
+            rule_id: id.into(),
+            rule_set: "EN1990-A2".into(),
+            kind: Kind::Comfort,
+            document: "EN 1990 Annex A2".into(),
+            edition: "2002/A1:2005".into(),
+            clause: "A2.4.4.3".into(),
+            confidence: None,
+            quantity: None,
+            unit: Some("m/s^2".into()),
+            compare: Some("<=".into()),
+            value: Some(value),
+            limit: Some(limit),
+            utilisation: Some(value / limit),
+            track: Some("R2".into()),
+            seed: Some(1),
+            reason: None,
+            scope: None,
+        }
+    }
+
+    fn case(cause: LimitedBy, kmh: f64, rule: GoverningRule) -> Governing {
+        Governing {
+            cause,
+            speed_m_per_s: kmh / 3.6,
+            speed_kmh: kmh,
+            rule,
+            tied_with: Vec::new(),
+        }
+    }
+
+    fn at(verdict: Verdict, worst: Option<Governing>) -> SpeedVerdict {
+        SpeedVerdict {
+            speed_m_per_s: 40.0,
+            speed_kmh: 144.0,
+            checked_up_to_m_per_s: 48.0,
+            verdict,
+            worst,
+            verdicts: SpeedVerdicts {
+                speed_m_per_s: 40.0,
+                state: SpeedState::Fail,
+                verdicts: Vec::new(),
+                quantities: Vec::new(),
+            },
+        }
+    }
+
+    #[test]
+    fn a_failure_beside_a_validity_limit_is_named_and_the_same_failure_is_not_repeated() {
+        let fail = case(LimitedBy::Failure, 174.0, rule("BV", 2.349, 2.0));
+        let validity = case(LimitedBy::Validity, 162.8, rule("RDSO-CDA", 0.3, 0.4));
+        let t = failure_beside(&at(Verdict::Fail, Some(fail.clone())), Some(&validity));
+        assert_eq!(
+            t,
+            "; at the proposed speed it fails on BV (EN1990-A2): 2.349 m/s² > 2 m/s², \
+             utilisation 1.175 at 174.0 km/h"
+        );
+        // The governing case is that failure: nothing to add.
+        assert_eq!(
+            failure_beside(&at(Verdict::Fail, Some(fail.clone())), Some(&fail)),
+            ""
+        );
+        // A bridge out of scope at its proposed speed fails on nothing.
+        assert_eq!(
+            failure_beside(&at(Verdict::OutOfScope, Some(fail)), Some(&validity)),
+            ""
+        );
+    }
 }
