@@ -33,6 +33,7 @@ use crate::codes::Codes;
 use crate::error::{Error, Result};
 use crate::model::Inventory;
 use crate::report::plot::{Chart, Curve, Marker, MarkerKind, Style};
+use crate::report::sig;
 use crate::signal::resonance::{axle_cancellation_factor, find_peaks};
 
 /// The first step of the documented command: the full seed study.
@@ -481,14 +482,51 @@ pub fn generate(
         .flat_map(|b| &b.runs)
         .filter(|r| r.status == "diverged" || r.status == "failed")
         .count();
+    // Each run's step is the time-step rule's (docs/model.md §8): at most the inventory's dt.
+    let (dt_lo, dt_hi) = results
+        .bridges
+        .iter()
+        .flat_map(|b| &b.runs)
+        .fold((f64::INFINITY, 0.0_f64), |(a, c), r| {
+            (a.min(r.dt_s), c.max(r.dt_s))
+        });
+    let dt_text = if dt_hi <= 0.0 || (dt_lo == st.dt_s && dt_hi == st.dt_s) {
+        format!("dt = {} ms", sig(st.dt_s * 1e3))
+    } else if dt_lo == dt_hi {
+        format!(
+            "dt = {} ms in every run (the time-step rule of docs/model.md §8 on the \
+             inventory's {} ms)",
+            sig(dt_lo * 1e3),
+            sig(st.dt_s * 1e3)
+        )
+    } else {
+        format!(
+            "dt {}–{} ms over the runs (the time-step rule of docs/model.md §8 on the \
+             inventory's {} ms)",
+            sig(dt_lo * 1e3),
+            sig(dt_hi * 1e3),
+            sig(st.dt_s * 1e3)
+        )
+    };
+    let seeds_text = if st.seeds.len() > 1 {
+        format!(
+            " and, like every curve and table below, over the {} irregularity seeds (the paper \
+             shows one sample; the verdicts of `assess` use the characteristic value over the \
+             seeds, {}, see its report)",
+            st.seeds.len(),
+            st.seed_statistic.word()
+        )
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         w,
         "**Study.** {} spans × track classes {} × {}–{} m/s in steps of {} m/s{}; train {} \
          (Lc = {lc} m, bogie centres {d_bogie} m, axle base {d_axle} m), {} model, FRA class {} \
-         irregularity, seed(s) {}; dt = {} ms. {n_runs} runs, of which {n_lost} lost wheel–rail \
+         irregularity, seed(s) {}; {dt_text}. {n_runs} runs, of which {n_lost} lost wheel–rail \
          contact (marked †: the bilateral contact makes the rest of such a run unphysical, \
          docs/model.md §5) and {n_bad} diverged or failed (left out). Where a quantity is \
-         given \"over the sweep\" it is the maximum over all speeds and track classes.\n",
+         given \"over the sweep\" it is the maximum over all speeds and track classes{seeds_text}.\n",
         results.bridges.len(),
         st.tracks.join(", "),
         st.speed_min_m_per_s,
@@ -508,7 +546,6 @@ pub fn generate(
             .map(u64::to_string)
             .collect::<Vec<_>>()
             .join(", "),
-        st.dt_s * 1e3,
     );
 
     // ---- Summary ------------------------------------------------------------------------
