@@ -77,6 +77,10 @@
   )).flatten()
 )
 
+#let runs-beyond(x) = if x != none [
+  #x.count more runs lost wheel contact above #x.above_kmh km/h, speeds on which no verdict rests: counted per track class in the chapter, listed run by run (status `contact_lost`) in the bridge's CSV.
+]
+
 #let runs-table(rows) = table(
   columns: (auto, auto, auto, auto, 1fr),
   align: (left, right, right, right, left),
@@ -254,10 +258,11 @@
   let b = d.bridges.find(x => x.id == only)
   cover((b.verdict + ". " + b.headline,), b.pass, "Bridge chapter: " + b.title + ". " + d.cover.subtitle + ".")
   chapter(b)
-  if b.runs.len() > 0 [
+  if b.runs.len() > 0 or b.runs_beyond != none [
     #pagebreak(weak: true)
-    = Appendix: runs that did not complete normally (#b.runs.len())
-    #columns(2, gutter: 10pt, runs-table(b.runs))
+    = Appendix: runs that did not complete normally (#b.runs.len() listed)
+    #if b.runs.len() > 0 { columns(2, gutter: 10pt, runs-table(b.runs)) }
+    #runs-beyond(b.runs_beyond)
   ]
   [
     = Reproducibility manifest
@@ -371,9 +376,11 @@
   #pagebreak(weak: true)
   = Appendix A. Runs that did not complete normally
   #if d.appendix.runs.len() == 0 [Every run completed normally.]
+  #if d.appendix.runs.len() > 0 [Listed one by one: every run that diverged or failed, and every run that lost wheel contact at a speed the bridge's verdict rests on (up to the margin × the proposed speed, and the governing speed); runs that lost contact at other speeds are counted, and listed in the bridge's CSV.]
   #for r in d.appendix.runs [
-    == #r.id (#r.rows.len() runs)
-    #columns(2, gutter: 10pt, runs-table(r.rows))
+    == #r.id (#r.rows.len() runs listed)
+    #if r.rows.len() > 0 { columns(2, gutter: 10pt, runs-table(r.rows)) }
+    #runs-beyond(r.beyond)
   ]
 
   #pagebreak(weak: true)

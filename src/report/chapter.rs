@@ -62,8 +62,13 @@ pub struct BridgeSection {
     pub observed: Vec<ResonanceRow>,
     /// The runs that did not complete normally, summarised per track class.
     pub problems: Vec<Item>,
-    /// The same runs one by one (the appendix lists them).
+    /// The same runs one by one (the appendix lists them): every run that diverged or
+    /// failed, and those that lost contact at a speed the verdict rests on (up to the margin ×
+    /// the proposed speed, or the governing speed).
     pub runs: Vec<RunRow>,
+    /// How many runs lost contact at the other speeds (counted in `problems`, listed in the
+    /// bridge's CSV), and above which speed, km/h; `None` when every run is listed.
+    pub runs_beyond: Option<RunsBeyond>,
     /// The jurisdiction of this bridge (governing and informative sets, comfort, environment).
     pub jurisdiction: Vec<Item>,
     /// The verdict at the proposed speed.
@@ -306,6 +311,15 @@ pub struct ResonanceRow {
     pub s1: String,
     /// Max midspan displacement at that speed, mm (observed only).
     pub displacement_mm: String,
+}
+
+/// The runs that lost contact at speeds no verdict rests on (not listed one by one).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunsBeyond {
+    /// Number of runs not listed.
+    pub count: usize,
+    /// The speed up to which every run is listed, km/h.
+    pub above_kmh: String,
 }
 
 /// A run that did not complete normally.
@@ -1237,10 +1251,26 @@ pub(crate) fn bridge_section(
             displacement_mm: fixed(o.max_midspan_displacement_m * 1e3, 3),
         })
         .collect();
+    // The speeds the verdict rests on: up to the margin × the proposed speed, and the
+    // governing case's own (it may lie above them).
+    let checked = b.at_proposed_speed.checked_up_to_m_per_s;
+    let gov_speed = b.governing.as_ref().map(|g| g.speed_m_per_s);
+    let bears = |v: f64| v <= checked * (1.0 + 1e-9) || Some(v) == gov_speed;
+    let listed =
+        |r: &&RunResult| r.status != "ok" && (r.status != "contact_lost" || bears(r.speed_m_per_s));
+    let beyond = b
+        .runs
+        .iter()
+        .filter(|r| r.status == "contact_lost" && !bears(r.speed_m_per_s))
+        .count();
+    let runs_beyond = (beyond > 0).then(|| RunsBeyond {
+        count: beyond,
+        above_kmh: fixed(checked * 3.6, 1),
+    });
     let runs: Vec<RunRow> = b
         .runs
         .iter()
-        .filter(|r| r.status != "ok")
+        .filter(listed)
         .map(|r| RunRow {
             track: r.track.clone(),
             speed_m_per_s: fixed(r.speed_m_per_s, 2),
@@ -1405,11 +1435,12 @@ pub(crate) fn bridge_section(
         })
         .collect();
     let gov_quantity = b.governing.as_ref().and_then(|g| g.rule.quantity);
-    let gov_speed = b.governing.as_ref().map(|g| g.speed_m_per_s);
+    let above = b.speeds.iter().filter(|s| !bears(s.speed_m_per_s)).count();
     let bands_governing = gov_quantity.and_then(|q| {
         let rows: Vec<BandRow> = b
             .speeds
             .iter()
+            .filter(|s| bears(s.speed_m_per_s))
             .filter_map(|s| {
                 s.quantities
                     .iter()
@@ -1419,12 +1450,22 @@ pub(crate) fn bridge_section(
             .collect();
         (!rows.is_empty()).then(|| BandTable {
             title: format!(
-                "Governing quantity {} ({}) at every assessed speed: the characteristic value \
-                 ({}) over the seeds of the track class that sets it, and the band of those \
-                 samples",
+                "Governing quantity {} ({}) at every assessed speed up to {} × the proposed \
+                 speed, {}, and at the governing speed: the characteristic value ({}) over the \
+                 seeds of the track class that sets it, and the band of those samples{}",
                 q.id(),
                 unit_text(q.unit()),
-                settings.seed_statistic.word()
+                sig(settings.speed_margin_factor),
+                kmh_text(checked),
+                settings.seed_statistic.word(),
+                if above > 0 {
+                    format!(
+                        " ({above} speeds above it, on which no verdict rests: results.json, \
+                         speeds[].quantities)"
+                    )
+                } else {
+                    String::new()
+                }
             ),
             rows,
         })
@@ -1472,6 +1513,7 @@ pub(crate) fn bridge_section(
         observed,
         problems,
         runs,
+        runs_beyond,
         jurisdiction,
         at_proposed,
         at_current,

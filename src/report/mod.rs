@@ -193,8 +193,10 @@ pub struct RunsBlock {
     pub anchor: String,
     /// Its HTML page (relative to `report.html`).
     pub page: String,
-    /// The runs.
+    /// The runs listed one by one (those at the speeds the verdict rests on).
     pub rows: Vec<RunRow>,
+    /// The runs that lost contact at other speeds, counted only.
+    pub beyond: Option<chapter::RunsBeyond>,
 }
 
 /// A rule that applies at no swept speed.
@@ -387,12 +389,13 @@ fn appendix(inp: &Inputs<'_>, bridges: &[BridgeSection]) -> Appendix {
     let r = inp.results;
     let runs = bridges
         .iter()
-        .filter(|b| !b.runs.is_empty())
+        .filter(|b| !b.runs.is_empty() || b.runs_beyond.is_some())
         .map(|b| RunsBlock {
             id: b.id.clone(),
             anchor: b.anchor.clone(),
             page: b.page.clone(),
             rows: b.runs.clone(),
+            beyond: b.runs_beyond.clone(),
         })
         .collect();
     // Each (rule, reason) once, with the bridges it concerns, in rule-table order.
