@@ -260,7 +260,7 @@
   chapter(b)
   if b.runs.len() > 0 or b.runs_beyond != none [
     #pagebreak(weak: true)
-    = Appendix: runs that did not complete normally (#b.runs.len() listed)
+    = Appendix: runs that did not complete normally (#b.runs.len()#if b.runs_beyond != none [ listed])
     #if b.runs.len() > 0 { columns(2, gutter: 10pt, runs-table(b.runs)) }
     #runs-beyond(b.runs_beyond)
   ]
@@ -378,7 +378,7 @@
   #if d.appendix.runs.len() == 0 [Every run completed normally.]
   #if d.appendix.runs.len() > 0 [Listed one by one: every run that diverged or failed, and every run that lost wheel contact at a speed the bridge's verdict rests on (up to the margin × the proposed speed, and the governing speed); runs that lost contact at other speeds are counted, and listed in the bridge's CSV.]
   #for r in d.appendix.runs [
-    == #r.id (#r.rows.len() runs listed)
+    == #r.id (#r.rows.len() runs#if r.beyond != none [ listed])
     #if r.rows.len() > 0 { columns(2, gutter: 10pt, runs-table(r.rows)) }
     #runs-beyond(r.beyond)
   ]
