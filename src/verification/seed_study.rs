@@ -198,17 +198,26 @@ fn series(b: &BridgeResult) -> Vec<(String, Vec<Point>)> {
         if r.status == "diverged" || r.status == "failed" {
             continue;
         }
-        let m = r.metrics.as_ref();
+        // A run that lost wheel contact supplies no number (the bilateral contact makes the
+        // rest of it unphysical): only its speed is marked.
+        let lost = r.status == "contact_lost";
+        let m = if lost { None } else { r.metrics.as_ref() };
         let p = Point {
             speed: r.speed_m_per_s,
-            disp_mm: r.max_midspan_displacement_m.map_or(f64::NAN, |x| x * 1e3),
-            impact: r.impact_factor.unwrap_or(f64::NAN),
-            acc: r.max_deck_acceleration_m_per_s2.unwrap_or(f64::NAN),
+            disp_mm: r
+                .max_midspan_displacement_m
+                .filter(|_| !lost)
+                .map_or(f64::NAN, |x| x * 1e3),
+            impact: r.impact_factor.filter(|_| !lost).unwrap_or(f64::NAN),
+            acc: r
+                .max_deck_acceleration_m_per_s2
+                .filter(|_| !lost)
+                .unwrap_or(f64::NAN),
             acc_filt: m.map_or(f64::NAN, |m| m.deck_acceleration_filtered_m_per_s2),
             vlz: m.map_or(f64::NAN, |m| m.gb10070_vlz_db),
             wk: m.map_or(f64::NAN, |m| m.deck_iso2631_wk_level_db),
             wz: m.and_then(|m| m.sperling_wz).unwrap_or(f64::NAN),
-            contact_lost: r.status == "contact_lost",
+            contact_lost: lost,
         };
         let idx = match out.iter().position(|(t, _)| *t == r.track) {
             Some(i) => i,
@@ -524,8 +533,10 @@ pub fn generate(
         "**Study.** {} spans × track classes {} × {}–{} m/s in steps of {} m/s{}; train {} \
          (Lc = {lc} m, bogie centres {d_bogie} m, axle base {d_axle} m), {} model, FRA class {} \
          irregularity, seed(s) {}; {dt_text}. {n_runs} runs, of which {n_lost} lost wheel–rail \
-         contact (marked †: the bilateral contact makes the rest of such a run unphysical, \
-         docs/model.md §5) and {n_bad} diverged or failed (left out). Where a quantity is \
+         contact (the bilateral contact makes the rest of such a run unphysical, docs/model.md \
+         §5: it supplies no number below, and † marks a speed and track class at which at least \
+         one run lost contact, its value then from the runs that kept it) and {n_bad} diverged \
+         or failed (left out). Where a quantity is \
          given \"over the sweep\" it is the maximum over all speeds and track classes{seeds_text}.\n",
         results.bridges.len(),
         st.tracks.join(", "),
@@ -962,7 +973,8 @@ pub fn generate(
     let _ = writeln!(
         w,
         "Our impact factors, maximum over the sweep per span and track class (speed in \
-         parentheses; † contact lost in that run), the maximum over runs that kept contact, and \
+         parentheses; † a run at that speed lost contact and supplies no number), the maximum \
+         over the speeds at which every run kept contact, and \
          the maximum up to {RDSO_SPEED_M_PER_S:.2} m/s (160 km/h, the RDSO validity limit and \
          the proposed speed):\n"
     );

@@ -167,3 +167,42 @@ fn committed_document_names_its_commands_and_its_figures_exist() {
          with `{REPORT_COMMAND}`"
     );
 }
+
+/// A run that lost wheel contact supplies no number to the document (its bilateral contact is
+/// unphysical after the loss): a huge value planted in one is nowhere, and the loss is
+/// counted.
+#[test]
+fn a_run_that_lost_contact_supplies_no_number() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tiny_results(tmp.path());
+    let mut parsed: spancheck::assess::AssessResults =
+        serde_json::from_str(&std::fs::read_to_string(&results).unwrap()).unwrap();
+    let inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
+    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
+    let clean = seed_study::generate(&parsed, &inv, &codes, "seed-study").unwrap();
+    let run = parsed.bridges[0]
+        .runs
+        .iter_mut()
+        .find(|r| r.status == "ok" && r.impact_factor.is_some())
+        .unwrap();
+    run.status = "contact_lost".into();
+    run.impact_factor = Some(98.765);
+    run.max_midspan_displacement_m = Some(0.987_65);
+    let lost = seed_study::generate(&parsed, &inv, &codes, "seed-study").unwrap();
+    assert!(clean
+        .markdown
+        .contains("runs, of which 0 lost wheel–rail contact"));
+    assert!(
+        lost.markdown
+            .contains("runs, of which 1 lost wheel–rail contact"),
+        "the loss is counted"
+    );
+    assert!(
+        !lost.markdown.contains("98.76"),
+        "a lost run's impact factor is reported"
+    );
+    assert!(
+        !lost.markdown.contains("987.6"),
+        "a lost run's displacement is reported"
+    );
+}
