@@ -541,6 +541,17 @@ impl BridgeResult {
         self.permissible_speed_kmh
             .map(|v| (v * 10.0 * (1.0 + 1e-9)).floor() / 10.0)
     }
+
+    /// What the upgrade needs ([`UpgradeAction::of`] on this bridge's verdicts at the proposed
+    /// and the current speed and its permissible speed).
+    #[must_use]
+    pub fn upgrade_action(&self) -> UpgradeAction {
+        UpgradeAction::of(
+            self.verdict,
+            self.at_current_speed.as_ref().map(|c| c.verdict),
+            self.permissible_speed_m_per_s,
+        )
+    }
 }
 
 impl AssessResults {
@@ -576,11 +587,7 @@ impl AssessResults {
         ])?;
         let kmh = |v: Option<f64>| v.map_or_else(String::new, |x| format!("{x:.1}"));
         for b in self.bridges.iter().filter(|b| b.verdict != Verdict::Pass) {
-            let action = UpgradeAction::of(
-                b.verdict,
-                b.at_current_speed.as_ref().map(|c| c.verdict),
-                b.permissible_speed_m_per_s,
-            );
+            let action = b.upgrade_action();
             let flips: Vec<String> = b
                 .upgrade
                 .iter()
@@ -883,12 +890,8 @@ impl<'i> SweepPlan<'i> {
         consist: &'s Consist,
         k: u32,
     ) -> Result<CoupledSystem<'s>> {
-        let sys = CoupledSystem::new(s, consist, self.newmark_k(k))?;
-        if self.lambda_min_m.is_some() {
-            sys.with_lead_in(crate::solver::IRREGULARITY_LEAD_IN_M)
-        } else {
-            Ok(sys)
-        }
+        CoupledSystem::new(s, consist, self.newmark_k(k))?
+            .with_lead_in(crate::solver::lead_in_m(true, self.lambda_min_m.is_some()))
     }
 
     /// The integrator with the step `dt_max / k`.
@@ -951,12 +954,7 @@ fn jurisdiction(inv: &Inventory, codes: &Codes, o: &Overrides, b: &Bridge) -> Re
              states which codes govern (e.g. governing_rule_sets = [\"RDSO\", \"EN1990-A2\"]) \
              and which are shown for comparison only (informative_rule_sets); loaded: {}",
             b.id,
-            codes
-                .sets
-                .iter()
-                .map(|s| s.code.id.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
+            codes.ids_text()
         )));
     }
     let informative = match (&o.informative_rule_sets, &b.informative_rule_sets) {
@@ -2310,14 +2308,6 @@ pub fn reassess(
 ) -> Result<Vec<BridgeResult>> {
     let tracks = &results.settings.tracks;
     let file = inv.path.display();
-    let loaded = || {
-        codes
-            .sets
-            .iter()
-            .map(|s| s.code.id.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
     results
         .bridges
         .iter()
@@ -2350,7 +2340,7 @@ pub fn reassess(
                         "bridge {:?}: its {role} rule set {set:?} is not among the tables \
                          (loaded: {}); a table that is removed cannot be re-evaluated",
                         stored.id,
-                        loaded()
+                        codes.ids_text()
                     )));
                 }
             }

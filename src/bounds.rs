@@ -1029,11 +1029,7 @@ pub fn sweep_sizes(
         fixed_dt: outline.fixed_dt,
         lambda_min_m: outline.lambda_min_m,
         axle_spread_m: outline.axle_spread_m,
-        lead_in_m: if irregular && coupled {
-            crate::solver::IRREGULARITY_LEAD_IN_M
-        } else {
-            0.0
-        },
+        lead_in_m: crate::solver::lead_in_m(coupled, irregular),
         units,
         coupled,
         seeds: if irregular { outline.seeds } else { 0 },

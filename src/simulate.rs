@@ -301,11 +301,7 @@ fn check_bounds(
         fixed_dt: true,
         lambda_min_m: None,
         axle_spread_m: if spread.is_finite() { spread } else { 0.0 },
-        lead_in_m: if coupled && req.irregularity.is_some() {
-            crate::solver::IRREGULARITY_LEAD_IN_M
-        } else {
-            0.0
-        },
+        lead_in_m: crate::solver::lead_in_m(coupled, req.irregularity.is_some()),
         units: match req.model {
             VehicleModel::Coach => layout.coaches.len(),
             VehicleModel::SprungMass => layout.axles.len(),

@@ -7,7 +7,6 @@ use std::path::PathBuf;
 use clap::Args;
 
 use spancheck::assess::AssessResults;
-use spancheck::compliance::upgrade::UpgradeAction;
 use spancheck::compliance::Verdict;
 use spancheck::impact::{Change, ImpactReport, Outcome, RuleStatusChange, TableStatus};
 use spancheck::Error;
@@ -256,11 +255,7 @@ pub(crate) fn upgrade_table(r: &AssessResults) -> String {
         rows.len()
     );
     for b in rows {
-        let action = UpgradeAction::of(
-            b.verdict,
-            b.at_current_speed.as_ref().map(|c| c.verdict),
-            b.permissible_speed_m_per_s,
-        );
+        let action = b.upgrade_action();
         let flips: Vec<String> = b
             .upgrade
             .iter()

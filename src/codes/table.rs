@@ -1024,6 +1024,17 @@ pub fn load_dir(dir: &Path) -> Result<Codes, CodesError> {
 }
 
 impl Codes {
+    /// The code ids of the loaded sets, in load order, comma-separated (for messages that
+    /// say what could have been named).
+    #[must_use]
+    pub fn ids_text(&self) -> String {
+        self.sets
+            .iter()
+            .map(|s| s.code.id.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// Combines rule sets, checking that rule ids and code ids are unique across them.
     pub fn from_sets(sets: Vec<RuleSet>) -> Result<Codes, CodesError> {
         let mut seen: BTreeMap<&str, Location> = BTreeMap::new();
@@ -1071,12 +1082,7 @@ impl Codes {
             if !self.sets.iter().any(|s| set_matches(s, id)) {
                 return Err(CodesError::UnknownCode {
                     id: (*id).to_owned(),
-                    loaded: self
-                        .sets
-                        .iter()
-                        .map(|s| s.code.id.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
+                    loaded: self.ids_text(),
                 });
             }
         }

@@ -1570,7 +1570,7 @@ fn problems_summary(b: &BridgeResult, tracks: &[String]) -> Vec<Item> {
     out
 }
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     //! The governing case and the solution check as the chapter writes them, on hand-made
     //! schema-3 records (the numbers are arbitrary; what is checked is that each number of the
     //! record reaches the text unchanged, with its unit, relation and flag).
@@ -1590,7 +1590,9 @@ mod tests {
         assert_eq!(unit_suffix(Some("-")), "");
     }
 
-    fn rule(id: &str, value: f64, limit: f64) -> GoverningRule {
+    /// A hand-made EN 1990 A2 deck-acceleration rule record (also used by the summary's
+    /// tests).
+    pub(crate) fn rule(id: &str, value: f64, limit: f64) -> GoverningRule {
         GoverningRule {
             rule_id: id.into(),
             rule_set: "EN1990-A2".into(),

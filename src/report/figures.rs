@@ -417,11 +417,9 @@ pub(crate) fn bridge_figures(
         // Where the front axle is over the bearings, and where a wheel lost contact. The
         // run's clock starts with the front axle at the start of the modelled track, or, on an
         // irregular rail, the lead-in before it (`assess` runs every irregular case with it).
-        let lead_in = if inp.results.settings.irregularity_class.is_some() {
-            crate::solver::IRREGULARITY_LEAD_IN_M
-        } else {
-            0.0
-        };
+        let st = &inp.results.settings;
+        let lead_in =
+            crate::solver::lead_in_m(st.model != "moving-force", st.irregularity_class.is_some());
         let approach = lead_in
             + if key.track == "none" {
                 0.0

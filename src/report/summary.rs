@@ -618,30 +618,8 @@ mod tests {
     //! The failure named beside the governing case, on hand-made records.
     use super::*;
     use crate::assess::GoverningRule;
-    use crate::codes::Kind;
     use crate::compliance::{SpeedState, SpeedVerdicts};
-
-    fn rule(id: &str, value: f64, limit: f64) -> GoverningRule {
-        GoverningRule {
-            rule_id: id.into(),
-            rule_set: "EN1990-A2".into(),
-            kind: Kind::Comfort,
-            document: "EN 1990 Annex A2".into(),
-            edition: "2002/A1:2005".into(),
-            clause: "A2.4.4.3".into(),
-            confidence: None,
-            quantity: None,
-            unit: Some("m/s^2".into()),
-            compare: Some("<=".into()),
-            value: Some(value),
-            limit: Some(limit),
-            utilisation: Some(value / limit),
-            track: Some("R2".into()),
-            seed: Some(1),
-            reason: None,
-            scope: None,
-        }
-    }
+    use crate::report::chapter::tests::rule;
 
     fn case(cause: LimitedBy, kmh: f64, rule: GoverningRule) -> Governing {
         Governing {

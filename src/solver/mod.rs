@@ -155,6 +155,18 @@ pub fn run_steps(t_exit_s: f64, f1_hz: f64, dt_s: f64) -> usize {
 /// open work of issue 24).
 pub const IRREGULARITY_LEAD_IN_M: f64 = 60.0;
 
+/// The lead-in a run starts its train with, m: [`IRREGULARITY_LEAD_IN_M`] for a coupled
+/// (vehicle) model on an irregular rail, else none. The one place that decides it, for the
+/// runs (`assess`, `simulate`), their resource estimate and the figures' time axes.
+#[must_use]
+pub fn lead_in_m(coupled: bool, irregular: bool) -> f64 {
+    if coupled && irregular {
+        IRREGULARITY_LEAD_IN_M
+    } else {
+        0.0
+    }
+}
+
 /// Wavelength at which the irregularity is split for the lead-in, m: the waves at least this
 /// long are faded in over the lead-in on rigid ground, the shorter ones over the first
 /// [`crate::fe::TRANSITION_LENGTH_M`] (10 m) of the modelled track. Why: on rigid ground a

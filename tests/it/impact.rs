@@ -91,6 +91,20 @@ fn tightened() -> tempfile::TempDir {
     })
 }
 
+/// `codes impact` on an edited copy `r` of the stored results against the tables in `codes`.
+fn impact_on_edited(r: &serde_json::Value, codes: &Path) -> (i32, String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("results.json");
+    std::fs::write(&path, serde_json::to_string(r).unwrap()).unwrap();
+    spancheck(&[
+        "codes",
+        "impact",
+        path.to_str().unwrap(),
+        "--codes",
+        codes.to_str().unwrap(),
+    ])
+}
+
 fn impact(codes: &Path, extra: &[&str]) -> (i32, String, String) {
     let r = results();
     let mut args = vec![
@@ -246,16 +260,7 @@ fn the_rules_are_diffed_against_the_baseline_or_by_hash_only() {
         let name = t["path"].as_str().unwrap().replace("codes/", "gone/");
         t["path"] = serde_json::Value::String(name);
     }
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("results.json");
-    std::fs::write(&path, serde_json::to_string(&r).unwrap()).unwrap();
-    let (code, stdout, stderr) = spancheck(&[
-        "codes",
-        "impact",
-        path.to_str().unwrap(),
-        "--codes",
-        copy.path().to_str().unwrap(),
-    ]);
+    let (code, stdout, stderr) = impact_on_edited(&r, copy.path());
     assert_eq!(code, 1, "{stdout}{stderr}");
     assert!(
         stdout.contains(
@@ -286,16 +291,7 @@ fn a_rule_on_a_metric_the_runs_lack_is_bad_input() {
                 .retain(|v| v["quantity"] != "wheel_unloading_ratio");
         }
     }
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("results.json");
-    std::fs::write(&path, serde_json::to_string(&r).unwrap()).unwrap();
-    let (code, stdout, stderr) = spancheck(&[
-        "codes",
-        "impact",
-        path.to_str().unwrap(),
-        "--codes",
-        "codes",
-    ]);
+    let (code, stdout, stderr) = impact_on_edited(&r, Path::new("codes"));
     assert_eq!(code, 2, "{stdout}{stderr}");
     assert!(
         stderr.contains("wheel_unloading_ratio")

@@ -368,20 +368,17 @@ resonance_refinement = false
         assert!(code == 0 || code == 1, "{args:?}: {so}{se}");
         code
     };
+    // `assess` of the inventory with the copied library into `out`, with `extra` options.
+    let assess = |out: &Path, extra: &[&str]| {
+        let out = s(out);
+        let mut args = vec![
+            "assess", &inv_s, "--trains", &lib_s, "--tracks", "none", "--out", &out, "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        run(&args)
+    };
     let out = dir.join("out");
-    let code = run(&[
-        "assess",
-        &inv_s,
-        "--trains",
-        &lib_s,
-        "--tracks",
-        "none",
-        "--out",
-        &s(&out),
-        "--format",
-        "json",
-        "--quiet",
-    ]);
+    let code = assess(&out, &["--format", "json"]);
     let results = out.join("results.json");
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&results).unwrap()).unwrap();
@@ -409,19 +406,7 @@ resonance_refinement = false
 
     // merge of a 1-of-1 shard loads the library and gives the unsharded results.
     let parts = dir.join("parts");
-    let shard_code = run(&[
-        "assess",
-        &inv_s,
-        "--trains",
-        &lib_s,
-        "--tracks",
-        "none",
-        "--out",
-        &s(&parts),
-        "--shard",
-        "1/1",
-        "--quiet",
-    ]);
+    let shard_code = assess(&parts, &["--shard", "1/1"]);
     assert_eq!(shard_code, code);
     let merged = dir.join("merged");
     let merge_code = run(&[
