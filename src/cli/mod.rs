@@ -632,8 +632,17 @@ fn with_progress<T: Send>(
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
+    if let Some(n) = jobs {
+        if let Some(why) = threads_beyond_address_space(n) {
+            return Err(Error::Usage(format!(
+                "--jobs {n}: this machine could not start {n} worker threads ({why}); use fewer"
+            ))
+            .into());
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
+        .stack_size(WORKER_STACK_BYTES)
         .build();
     let pool = match (pool, jobs) {
         (Ok(p), _) => p,
@@ -651,6 +660,69 @@ fn with_progress<T: Send>(
     let out = pool.install(|| f(&progress));
     bar.finish_and_clear();
     Ok(out)
+}
+
+/// Stack of each worker thread, bytes: the standard library's default (2 MiB), set here so
+/// that [`threads_beyond_address_space`] counts what the pool maps.
+const WORKER_STACK_BYTES: usize = 2 << 20;
+
+/// Address space a worker takes beside its stack (guard page, thread-local storage, the
+/// thread's bookkeeping), bytes: a generous 64 KiB.
+const WORKER_OVERHEAD_BYTES: u64 = 64 << 10;
+
+/// Address space kept free for the sweep's own allocations once the workers stand, bytes
+/// (256 MiB; the resource estimate in [`bounds`] bounds the runs' memory separately).
+const WORKING_RESERVE_BYTES: u64 = 256 << 20;
+
+/// Why `n` worker threads cannot start within this process's address-space limit
+/// (`ulimit -v`, RLIMIT_AS), or `None` when they fit or no limit is set.
+///
+/// Without this check the pool would map stacks until the limit is reached, and whichever
+/// allocation meets the limit first decides the outcome: a thread that fails to start is an
+/// error the pool reports, but a small allocation that fails aborts the process (exit by
+/// signal, no message). Counting first makes the refusal the same on every machine. Linux
+/// only (read from `/proc/self`); elsewhere the pool's own error is the refusal.
+fn threads_beyond_address_space(n: usize) -> Option<String> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let limit = address_space_limit(&limits)?;
+    let mapped = vm_size_bytes(&status)?;
+    let need =
+        n as u64 * (WORKER_STACK_BYTES as u64 + WORKER_OVERHEAD_BYTES) + WORKING_RESERVE_BYTES;
+    let room = limit.saturating_sub(mapped);
+    (need > room).then(|| {
+        const MIB: f64 = (1u64 << 20) as f64;
+        format!(
+            "their stacks and a {:.0} MiB working reserve need {:.0} MiB of address space; the \
+             limit of {:.0} MiB (ulimit -v) leaves {:.0} MiB",
+            WORKING_RESERVE_BYTES as f64 / MIB,
+            need as f64 / MIB,
+            limit as f64 / MIB,
+            room as f64 / MIB
+        )
+    })
+}
+
+/// The soft "Max address space" of `/proc/self/limits`, bytes (`None` when unlimited or absent).
+fn address_space_limit(limits: &str) -> Option<u64> {
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    let soft = line["Max address space".len()..]
+        .split_whitespace()
+        .next()?;
+    soft.parse().ok()
+}
+
+/// `VmSize` of `/proc/self/status`, bytes.
+fn vm_size_bytes(status: &str) -> Option<u64> {
+    let line = status.lines().find(|l| l.starts_with("VmSize:"))?;
+    let kib: u64 = line["VmSize:".len()..]
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()?;
+    Some(kib * 1024)
 }
 
 /// A progress bar on stderr (hidden with `--quiet`).
@@ -801,4 +873,26 @@ fn load_with_trains(
 ) -> anyhow::Result<spancheck::model::Inventory> {
     let library = spancheck::model::library::load_for_command(trains)?;
     Ok(inventory::load_with_library(path, library.as_ref())?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The two `/proc/self` fields the thread pre-flight reads, in the kernel's layout
+    /// (proc(5)): an address-space limit in bytes or "unlimited", and VmSize in kB.
+    #[test]
+    fn proc_fields_are_read_in_the_kernels_layout() {
+        let limited = "Limit                     Soft Limit           Hard Limit           Units     \n\
+                       Max stack size            8388608              unlimited            bytes     \n\
+                       Max address space         1024000000           unlimited            bytes     \n";
+        assert_eq!(address_space_limit(limited), Some(1_024_000_000));
+        let unlimited =
+            "Max address space         unlimited            unlimited            bytes     \n";
+        assert_eq!(address_space_limit(unlimited), None);
+        assert_eq!(address_space_limit(""), None);
+        let status = "Name:\tspancheck\nVmPeak:\t  123456 kB\nVmSize:\t   98765 kB\n";
+        assert_eq!(vm_size_bytes(status), Some(98_765 * 1024));
+        assert_eq!(vm_size_bytes("Name:\tx\n"), None);
+    }
 }
