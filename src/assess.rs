@@ -782,6 +782,21 @@ impl<'i> SweepPlan<'i> {
         })
     }
 
+    /// The top speed any run on bridge `b` can have, m/s: the grid's, or a proposed, current
+    /// or margin speed above it (see [`speed_list`]; bisection stays inside the grid). Its
+    /// lead-in is the longest, so the bridge's irregularity profiles are generated to cover it
+    /// ([`crate::simulate::profile_extent`]); a function of the inputs alone, so that a re-run
+    /// generates the sweep's profile bit for bit.
+    fn top_speed_m_per_s(&self, inv: &Inventory, b: &Bridge) -> f64 {
+        let margin = inv.assessment.speed_margin_factor.max(1.0);
+        let proposed = b.proposed_speed_kmh.or(inv.sweep.proposed_speed_kmh);
+        [proposed, b.current_speed_kmh]
+            .into_iter()
+            .flatten()
+            .map(|kmh| kmh / 3.6 * margin)
+            .fold(self.grid.1, f64::max)
+    }
+
     /// Natural frequencies, predicted resonances, the jurisdiction and the speeds to assess
     /// for one bridge.
     fn bridge_plan<'b>(
@@ -852,6 +867,7 @@ impl<'i> SweepPlan<'i> {
     fn profile(
         &self,
         inv: &Inventory,
+        b: &Bridge,
         s: &Structure,
         seed: Option<u64>,
     ) -> Result<Option<Irregularity>> {
@@ -866,6 +882,7 @@ impl<'i> SweepPlan<'i> {
                     &cfg,
                     s,
                     self.axle_spread_m(),
+                    self.top_speed_m_per_s(inv, b),
                 )?))
             }
             _ => Ok(None),
@@ -890,8 +907,12 @@ impl<'i> SweepPlan<'i> {
         consist: &'s Consist,
         k: u32,
     ) -> Result<CoupledSystem<'s>> {
-        CoupledSystem::new(s, consist, self.newmark_k(k))?
-            .with_lead_in(crate::solver::lead_in_m(true, self.lambda_min_m.is_some()))
+        let sys = CoupledSystem::new(s, consist, self.newmark_k(k))?;
+        Ok(if self.lambda_min_m.is_some() {
+            sys.with_irregularity_lead_in()
+        } else {
+            sys
+        })
     }
 
     /// The integrator with the step `dt_max / k`.
@@ -925,7 +946,7 @@ impl<'i> SweepPlan<'i> {
     ) -> (RunResult, Option<CoupledResponse>) {
         let resp: Result<CoupledResponse> = match sys {
             Some(sys) => match profile {
-                Some(prof) => sys.run_keeping(v, &windowed(s, prof), histories),
+                Some(prof) => sys.run_keeping(v, &windowed(s, prof, v), histories),
                 None => sys.run_keeping(v, &Smooth, histories),
             },
             None => moving_force::run(s, &self.axles, v, &self.newmark_k(k)),
@@ -1078,7 +1099,9 @@ pub fn assess(
         .collect();
     let generated: Vec<Option<Irregularity>> = in_order(
         keys.par_iter()
-            .map(|&(bi, ti, seed)| plan.profile(inv, &structures[bi][ti], Some(seed)))
+            .map(|&(bi, ti, seed)| {
+                plan.profile(inv, plans[bi].bridge, &structures[bi][ti], Some(seed))
+            })
             .collect(),
     )?;
     let profiles: BTreeMap<(usize, usize, u64), Irregularity> = keys
@@ -1627,7 +1650,7 @@ pub fn rerun_refined(
         .map(|c| plan.system(&s, c, k))
         .transpose()?;
     let d_sta = static_ref::max_static_midspan(&s, &plan.axles)?.0;
-    let profile = plan.profile(inv, &s, seed)?;
+    let profile = plan.profile(inv, b, &s, seed)?;
     Ok(plan.run(
         &s,
         sys.as_ref(),

@@ -752,10 +752,10 @@ pub struct SweepSize {
     pub lambda_min_m: Option<f64>,
     /// First to last axle, m.
     pub axle_spread_m: f64,
-    /// Rigid track before the running beam on which the train starts, m
-    /// ([`crate::solver::IRREGULARITY_LEAD_IN_M`] for a coupled run over an irregularity, else
-    /// 0): every run of such a sweep is that much longer.
-    pub lead_in_m: f64,
+    /// Whether the runs start their train on the lead-in of an irregular run (a coupled run
+    /// over an irregularity; [`crate::solver::lead_in_m`], which grows with the speed): every
+    /// run of such a sweep is that much longer.
+    pub irregularity_lead_in: bool,
     /// Vehicle units with histories (coaches, or axles of the sprung-mass model; 0 for moving
     /// forces).
     pub units: usize,
@@ -820,10 +820,17 @@ fn speed_cases(s: &SweepSize, st: &StructureSize) -> Vec<(f64, u32)> {
     cases
 }
 
+/// The lead-in of a run at `v` on `st`, m ([`crate::solver::lead_in_m`]; the running beam
+/// starts half its excess over the span before the entry bearing).
+fn lead_of(s: &SweepSize, st: &StructureSize, v: f64) -> f64 {
+    let x0 = -0.5 * (st.running_length_m - st.span_m).max(0.0);
+    crate::solver::lead_in_m(true, s.irregularity_lead_in, x0, v)
+}
+
 /// Steps of a run at `v` with divisor `k` on `st`.
 fn steps_of(s: &SweepSize, st: &StructureSize, v: f64, k: u32) -> usize {
     crate::solver::run_steps(
-        (st.running_length_m + s.axle_spread_m + s.lead_in_m) / v,
+        (st.running_length_m + s.axle_spread_m + lead_of(s, st, v)) / v,
         st.f1_hz,
         s.dt_s / f64::from(k),
     )
@@ -877,7 +884,8 @@ pub fn estimate(s: &SweepSize, structures: &[StructureSize], conc: Concurrency) 
         let systems = if s.coupled { ks.len().max(1) as u64 } else { 0 };
         let one_system = system_bytes(s, st.running_nodes, st.dofs);
         let profiles = if s.seeds > 0 {
-            let extent = st.running_length_m + s.lead_in_m + 2.0 * s.axle_spread_m + 4.0;
+            let v_max = st.speeds_m_per_s.iter().copied().fold(0.0, f64::max);
+            let extent = st.running_length_m + lead_of(s, st, v_max) + 2.0 * s.axle_spread_m + 4.0;
             s.seeds as u64 * 40 * (extent / 0.05).ceil() as u64
         } else {
             0
@@ -1029,7 +1037,7 @@ pub fn sweep_sizes(
         fixed_dt: outline.fixed_dt,
         lambda_min_m: outline.lambda_min_m,
         axle_spread_m: outline.axle_spread_m,
-        lead_in_m: crate::solver::lead_in_m(coupled, irregular),
+        irregularity_lead_in: coupled && irregular,
         units,
         coupled,
         seeds: if irregular { outline.seeds } else { 0 },

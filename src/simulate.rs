@@ -223,10 +223,12 @@ pub fn pick_track<'a>(inv: &'a Inventory, id: Option<&str>) -> Result<Option<&'a
 
 /// The irregularity as a run applies it (`docs/model.md` §5): the long-wave part
 /// (λ ≥ [`crate::solver::IRREGULARITY_SPLIT_WAVELENGTH_M`]) faded in with a raised cosine over
-/// the whole lead-in [`crate::solver::IRREGULARITY_LEAD_IN_M`] before the running beam, the
-/// short-wave part over the first [`crate::fe::TRANSITION_LENGTH_M`] of the running beam (a
-/// quarter of its length if shorter); both unchanged from there to the end of the run, with no
-/// fade-out. The run must start its train at the lead ([`CoupledSystem::with_lead_in`]).
+/// [`crate::solver::IRREGULARITY_LEAD_IN_M`] ending at
+/// [`crate::solver::irregularity_full_from_m`] (which depends on the speed), the short-wave
+/// part over the first [`crate::fe::TRANSITION_LENGTH_M`] of the running beam (a quarter of its
+/// length if shorter); both unchanged from there to the end of the run, with no fade-out. The
+/// run must start its train at the lead
+/// ([`CoupledSystem::with_irregularity_lead_in`], at the same speed).
 pub struct Applied<'p> {
     long: Windowed<'p>,
     short: Windowed<'p>,
@@ -238,15 +240,19 @@ impl RailProfile for Applied<'_> {
     }
 }
 
-/// The irregularity `irr` applied on `structure` ([`Applied`]).
+/// The irregularity `irr` applied on `structure` for a run at `speed_m_per_s` ([`Applied`]).
 #[must_use]
-pub fn windowed<'p>(structure: &Structure, irr: &'p Irregularity) -> Applied<'p> {
+pub fn windowed<'p>(
+    structure: &Structure,
+    irr: &'p Irregularity,
+    speed_m_per_s: f64,
+) -> Applied<'p> {
     let (x0, x1) = structure.running_beam().extent();
     let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
     Applied {
         long: Windowed {
             inner: &irr.long,
-            start_m: x0 - lead,
+            start_m: crate::solver::irregularity_full_from_m(x0, speed_m_per_s) - lead,
             end_m: f64::INFINITY,
             taper_m: lead,
         },
@@ -259,8 +265,8 @@ pub fn windowed<'p>(structure: &Structure, irr: &'p Irregularity) -> Applied<'p>
     }
 }
 
-/// An irregularity sample for a run on `structure` by a train whose axles spread over
-/// `spread_m` ([`profile_extent`], split at
+/// An irregularity sample for runs on `structure` up to `max_speed_m_per_s` by a train whose
+/// axles spread over `spread_m` ([`profile_extent`], split at
 /// [`crate::solver::IRREGULARITY_SPLIT_WAVELENGTH_M`]).
 ///
 /// # Errors
@@ -269,8 +275,9 @@ pub fn irregularity(
     cfg: &IrregularityConfig,
     structure: &Structure,
     spread_m: f64,
+    max_speed_m_per_s: f64,
 ) -> Result<Irregularity> {
-    let (a, b) = profile_extent(structure, spread_m);
+    let (a, b) = profile_extent(structure, spread_m, max_speed_m_per_s);
     Ok(generate_irregularity(
         cfg,
         a,
@@ -301,7 +308,7 @@ fn check_bounds(
         fixed_dt: true,
         lambda_min_m: None,
         axle_spread_m: if spread.is_finite() { spread } else { 0.0 },
-        lead_in_m: crate::solver::lead_in_m(coupled, req.irregularity.is_some()),
+        irregularity_lead_in: coupled && req.irregularity.is_some(),
         units: match req.model {
             VehicleModel::Coach => layout.coaches.len(),
             VehicleModel::SprungMass => layout.axles.len(),
@@ -335,15 +342,16 @@ fn check_bounds(
     Ok(())
 }
 
-/// The extent over which an irregularity profile is generated for a train whose axles spread
-/// over `spread_m` on `structure`: from where the last axle starts (before the lead-in) to
-/// where the first is when the last leaves the running beam, with 2 m either side. Beyond it
+/// The extent over which an irregularity profile is generated for runs up to
+/// `max_speed_m_per_s` by a train whose axles spread over `spread_m` on `structure`: from
+/// where the last axle starts (before the lead-in of the fastest run, the longest) to where
+/// the first is when the last leaves the running beam, with 2 m either side. Beyond it
 /// [`crate::signal::profile::Profile`] clamps (constant elevation), which only the free
 /// vibration tail meets, after every wheel has left the bridge.
 #[must_use]
-pub fn profile_extent(structure: &Structure, spread_m: f64) -> (f64, f64) {
+pub fn profile_extent(structure: &Structure, spread_m: f64, max_speed_m_per_s: f64) -> (f64, f64) {
     let (x0, x1) = structure.running_beam().extent();
-    let lead = crate::solver::IRREGULARITY_LEAD_IN_M;
+    let lead = crate::solver::lead_in_m(true, true, x0, max_speed_m_per_s);
     (x0 - lead - spread_m - 2.0, x1 + spread_m + 2.0)
 }
 
@@ -368,7 +376,12 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
     };
     check_bounds(req, bridge, &structure, &layout, track)?;
     let profile = match &req.irregularity {
-        Some(cfg) => Some(irregularity(cfg, &structure, layout.length_m)?),
+        Some(cfg) => Some(irregularity(
+            cfg,
+            &structure,
+            layout.length_m,
+            req.speed_m_per_s,
+        )?),
         None => None,
     };
     let consist = match req.model {
@@ -392,9 +405,10 @@ pub fn run(req: &Request<'_>) -> Result<(Summary, CoupledResponse)> {
                 .expect("bodies exist for coach and sprung-mass models");
             let sys = CoupledSystem::new(&structure, consist, newmark)?;
             match &profile {
-                Some(p) => sys
-                    .with_lead_in(crate::solver::IRREGULARITY_LEAD_IN_M)?
-                    .run(req.speed_m_per_s, &windowed(&structure, p))?,
+                Some(p) => sys.with_irregularity_lead_in().run(
+                    req.speed_m_per_s,
+                    &windowed(&structure, p, req.speed_m_per_s),
+                )?,
                 None => sys.run(req.speed_m_per_s, &Smooth)?,
             }
         }

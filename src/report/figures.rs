@@ -418,15 +418,19 @@ pub(crate) fn bridge_figures(
         // run's clock starts with the front axle at the start of the modelled track, or, on an
         // irregular rail, the lead-in before it (`assess` runs every irregular case with it).
         let st = &inp.results.settings;
-        let lead_in =
-            crate::solver::lead_in_m(st.model != "moving-force", st.irregularity_class.is_some());
-        let approach = lead_in
-            + if key.track == "none" {
-                0.0
-            } else {
-                inp.results.settings.approach_length_m
-            };
         let v = key.speed_m_per_s;
+        let modelled = if key.track == "none" {
+            0.0
+        } else {
+            st.approach_length_m
+        };
+        let approach = modelled
+            + crate::solver::lead_in_m(
+                st.model != "moving-force",
+                st.irregularity_class.is_some(),
+                -modelled,
+                v,
+            );
         let mut hmarks = vec![
             Marker {
                 x: approach / v,

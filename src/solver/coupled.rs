@@ -45,6 +45,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::profile::{ProfileSample, RailProfile};
+use super::track_start::TrackStart;
 use super::vehicle::{Consist, UnitKind, COACH_DOFS};
 use super::{Newmark, NewmarkCoefficients, Stats};
 use crate::error::{Error, Result};
@@ -79,9 +80,9 @@ pub struct CoupledSystem<'a> {
     unit_inv: Vec<Vec<f64>>,
     /// Per unit: `C_v` (row-major, `n_u × n_u`).
     unit_damping: Vec<Vec<f64>>,
-    /// Rigid track before the running beam on which the train starts, m (0 unless set with
-    /// [`CoupledSystem::with_lead_in`]).
-    lead_in_m: f64,
+    /// Rigid track before the running beam on which the train starts
+    /// ([`CoupledSystem::with_lead_in`], [`CoupledSystem::with_irregularity_lead_in`]).
+    lead: Lead,
     /// Per wheel: `A_v⁻¹·g_w` over its unit's DOFs.
     psi: Vec<Vec<f64>>,
     /// Per wheel: for each wheel of the same unit (by index into `consist.wheels`), `G_wl`.
@@ -90,6 +91,13 @@ pub struct CoupledSystem<'a> {
     /// and the step is dynamic, the symmetric positive definite form of the capacitance (see
     /// [`SpdCapacitance`]); `None` otherwise (the general form).
     spd: Option<SpdCapacitance>,
+    /// The lowering of the wheels' contact points off the open track that hides the start
+    /// and end of the modelled track from the vehicles ([`TrackStart`]); `None` without a
+    /// modelled track and in a static solve.
+    track_start: Option<TrackStart>,
+    /// Per wheel, the load the lowering of [`TrackStart`] is scaled by
+    /// ([`TrackStart::effective_loads_n`]); empty without a table.
+    track_start_loads_n: Vec<f64>,
 }
 
 /// The Woodbury capacitance in symmetric positive definite form, for undamped contacts
@@ -400,7 +408,21 @@ impl<'a> CoupledSystem<'a> {
     /// Invalid Newmark parameters or a matrix that is not positive definite.
     pub fn new(structure: &'a Structure, consist: &'a Consist, newmark: Newmark) -> Result<Self> {
         newmark.validate()?;
-        Self::with_coefficients(structure, consist, newmark, newmark.coefficients())
+        let mut sys = Self::with_coefficients(structure, consist, newmark, newmark.coefficients())?;
+        sys.track_start = TrackStart::new(structure)?;
+        if let Some(ts) = &sys.track_start {
+            let offsets: Vec<f64> = consist.wheels.iter().map(|w| w.offset_m).collect();
+            let loads: Vec<f64> = consist.wheels.iter().map(|w| w.static_load_n).collect();
+            sys.track_start_loads_n = ts.effective_loads_n(&offsets, &loads);
+        }
+        Ok(sys)
+    }
+
+    /// The table that hides the ends of the modelled track from the vehicles, where there is
+    /// one ([`TrackStart`]).
+    #[must_use]
+    pub fn track_start(&self) -> Option<&TrackStart> {
+        self.track_start.as_ref()
     }
 
     fn with_coefficients(
@@ -509,7 +531,9 @@ impl<'a> CoupledSystem<'a> {
             psi: psi.iter().map(|p| p.as_slice().to_vec()).collect(),
             g_same,
             spd,
-            lead_in_m: 0.0,
+            lead: Lead::Fixed(0.0),
+            track_start: None,
+            track_start_loads_n: Vec::new(),
         })
     }
 
@@ -554,6 +578,7 @@ impl<'a> CoupledSystem<'a> {
                 wheel_static_load_n: &static_loads,
                 extra_vehicle_load: Some(body.as_slice()),
                 profile: &super::profile::Smooth,
+                structure_idle: false,
             },
         );
         let q = ws.q_new.clone();
@@ -576,8 +601,32 @@ impl<'a> CoupledSystem<'a> {
                 "lead-in must be a non-negative number of m, got {lead_in_m}"
             )));
         }
-        self.lead_in_m = lead_in_m;
+        self.lead = Lead::Fixed(lead_in_m);
         Ok(self)
+    }
+
+    /// The same system with the train starting, at each speed, on the lead-in of an irregular
+    /// run ([`super::lead_in_m`]: the fade of the profile before the point from which the
+    /// vehicles run [`super::IRREGULARITY_SETTLE_S`] over the whole profile before the first
+    /// comfort window). Apply the profile with [`crate::simulate::windowed`] at the same speed.
+    #[must_use]
+    pub fn with_irregularity_lead_in(mut self) -> Self {
+        self.lead = Lead::Irregularity;
+        self
+    }
+
+    /// The lead-in of a run at `speed_m_per_s`, m before the start of the running beam.
+    #[must_use]
+    pub fn lead_in_at(&self, speed_m_per_s: f64) -> f64 {
+        match self.lead {
+            Lead::Fixed(m) => m,
+            Lead::Irregularity => super::lead_in_m(
+                true,
+                true,
+                self.structure.running_beam().extent().0,
+                speed_m_per_s,
+            ),
+        }
     }
 
     /// Runs the consist across the structure at constant `speed_m_per_s` over `profile`.
@@ -668,7 +717,7 @@ impl<'a> CoupledSystem<'a> {
             .iter()
             .map(|w| w.offset_m)
             .fold(0.0, f64::max);
-        let front0 = x0 + first - self.lead_in_m;
+        let front0 = x0 + first - self.lead_in_at(speed_m_per_s);
         let t_exit = (x1 + last - front0) / speed_m_per_s;
         let steps = super::run_steps(t_exit, s.f1_hz, dt);
 
@@ -762,11 +811,15 @@ impl<'a> CoupledSystem<'a> {
         predict(&c, &q, &qd, &qdd, &mut qa, &mut qv);
         for step in 1..=steps {
             let t = step as f64 * dt;
+            let front_x_m = front0 + speed_m_per_s * t;
             self.solve_step(
                 &mut ws,
                 StepInputs {
                     speed_m_per_s,
-                    front_x_m: front0 + speed_m_per_s * t,
+                    front_x_m,
+                    // Until the leading wheel reaches the running beam the structure is at
+                    // rest and unloaded, and stays so: its solve would return zeros.
+                    structure_idle: front_x_m - first < x0,
                     ua: &ua,
                     uv: &uv,
                     qa: &qa,
@@ -924,8 +977,13 @@ impl<'a> CoupledSystem<'a> {
     fn initial_vehicle_state(&self, profile: &dyn RailProfile, front_x_m: f64) -> Vec<f64> {
         let consist = self.consist;
         let mut f = vec![0.0; consist.n_dof];
-        for w in &consist.wheels {
-            let z = -profile.at(front_x_m - w.offset_m).z_m;
+        for (wi, w) in consist.wheels.iter().enumerate() {
+            let x = front_x_m - w.offset_m;
+            let lowered = self
+                .track_start
+                .as_ref()
+                .map_or(0.0, |ts| self.track_start_loads_n[wi] * ts.offset(x).0);
+            let z = -profile.at(x).z_m + lowered;
             f[w.dof] += w.stiffness_n_per_m * z;
         }
         let mut q = vec![0.0; consist.n_dof];
@@ -951,8 +1009,10 @@ impl<'a> CoupledSystem<'a> {
         let beam = s.running_beam();
         let (n, pad) = (s.n_dof, ws.pad);
         // Structure right-hand side f_s = M·ũa + C·ũv, built in the padded vector the solve
-        // works on.
-        self.mc.mul2(inp.ua, inp.uv, &mut ws.u_new[pad..pad + n]);
+        // works on (zero, and left as the zeros it is, while the structure is idle).
+        if !inp.structure_idle {
+            self.mc.mul2(inp.ua, inp.uv, &mut ws.u_new[pad..pad + n]);
+        }
         // Vehicle right-hand side f_v = M_v·q̃a + C_v·q̃v (+ extra).
         for (unit, cv) in consist.units.iter().zip(&self.unit_damping) {
             let o = unit.dof_offset;
@@ -972,6 +1032,20 @@ impl<'a> CoupledSystem<'a> {
             *x = inp.front_x_m - w.offset_m;
         }
         inp.profile.sample_into(&ws.x, &mut ws.samples);
+        if let Some(ts) = &self.track_start {
+            // Off the open track the contact point is lowered by the static deflection the
+            // open track would have there (`TrackStart`): elevation down, `r` up.
+            for ((pr, &x), &p) in ws
+                .samples
+                .iter_mut()
+                .zip(&ws.x)
+                .zip(&self.track_start_loads_n)
+            {
+                let (c0, c1) = ts.offset(x);
+                pr.z_m -= p * c0;
+                pr.slope -= p * c1;
+            }
+        }
         for (wi, w) in consist.wheels.iter().enumerate() {
             let (x, pr) = (ws.x[wi], ws.samples[wi]);
             // Downward irregularity r = −z (z: elevation, up) and its slope.
@@ -1037,7 +1111,9 @@ impl<'a> CoupledSystem<'a> {
             }
         }
         // y = A⁻¹·b.
-        self.a_s.solve_padded(&mut ws.u_new);
+        if !inp.structure_idle {
+            self.a_s.solve_padded(&mut ws.u_new);
+        }
         if !ws.on.is_empty() {
             self.woodbury(ws);
         }
@@ -1466,6 +1542,18 @@ struct StepInputs<'a> {
     wheel_static_load_n: &'a [f64],
     extra_vehicle_load: Option<&'a [f64]>,
     profile: &'a dyn RailProfile,
+    /// The structure is at rest (zero predictors) and no wheel is on the running beam: its
+    /// part of the step is skipped (`u₊` stays the zeros it would be).
+    structure_idle: bool,
+}
+
+/// Where a run's train starts ([`CoupledSystem::lead_in_at`]).
+#[derive(Debug, Clone, Copy)]
+enum Lead {
+    /// This far before the running beam, m, at every speed.
+    Fixed(f64),
+    /// The lead-in of an irregular run at the run's speed ([`super::lead_in_m`]).
+    Irregularity,
 }
 
 /// Scratch memory of the step solve, reused every step.
@@ -1768,9 +1856,10 @@ mod tests {
             seed: 7,
             ..IrregularityConfig::default()
         };
+        // From where the last axle starts at 80 m/s, the fastest run of these tests.
         crate::signal::irregularity::generate_irregularity(
             &cfg,
-            x0 - 1.0,
+            x0 - super::super::lead_in_m(true, true, x0, 80.0) - 260.0,
             x1 + 1.0,
             super::super::IRREGULARITY_SPLIT_WAVELENGTH_M,
         )
@@ -2091,9 +2180,13 @@ mod tests {
         let (inv, s) = seed_19m_on_r2();
         let consist = Consist::coaches(&inv.trains[0], &inv.vehicles);
         let newmark = NEWMARK_1MS;
-        let sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
+        // With the irregularity's lead-in, so that the steps before the train reaches the
+        // track (the structure idle) are compared as well.
+        let sys = CoupledSystem::new(&s, &consist, newmark)
+            .unwrap()
+            .with_irregularity_lead_in();
         let profile = class6_profile(&s);
-        let profile = crate::simulate::windowed(&s, &profile);
+        let profile = crate::simulate::windowed(&s, &profile, 80.0);
         let portable = sys.run_portable(80.0, &profile, Histories::All).unwrap();
         // SAFETY: AVX2 support was checked above.
         let avx2 = unsafe { sys.run_avx2(80.0, &profile, Histories::All) }.unwrap();
@@ -2147,7 +2240,7 @@ mod tests {
         let newmark = NEWMARK_1MS;
         let mut sys = CoupledSystem::new(&s, &consist, newmark).unwrap();
         let profile = class6_profile(&s);
-        let profile = crate::simulate::windowed(&s, &profile);
+        let profile = crate::simulate::windowed(&s, &profile, 80.0);
         assert!(sys.spd.is_some(), "a dynamic step with undamped contacts");
         let spd = sys.run(80.0, &profile).unwrap();
         sys.spd = None;
@@ -2226,7 +2319,7 @@ mod tests {
         let mut sys = CoupledSystem::new(&s, &consist, NEWMARK_1MS).unwrap();
         assert_eq!(sys.spd.as_ref().map(|t| t.blocks[0].0), Some(6));
         let profile = class6_profile(&s);
-        let profile = crate::simulate::windowed(&s, &profile);
+        let profile = crate::simulate::windowed(&s, &profile, 60.0);
         let spd = sys.run(60.0, &profile).unwrap();
         sys.spd = None;
         let full = sys.run(60.0, &profile).unwrap();

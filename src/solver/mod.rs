@@ -10,6 +10,7 @@ pub mod moving_force;
 pub mod profile;
 pub mod record;
 pub mod static_ref;
+pub mod track_start;
 pub mod vehicle;
 
 use serde::Serialize;
@@ -138,30 +139,48 @@ pub fn run_steps(t_exit_s: f64, f1_hz: f64, dt_s: f64) -> usize {
     (total / dt_s).ceil() as usize
 }
 
-/// Length of rigid track over which an irregular run's train meets the irregularity, m: the
-/// train starts in static equilibrium on smooth rigid ground this far before the running
-/// beam (front wheel at `x0 − lead`), and the profile is faded in over the whole lead with a
-/// raised cosine (`w = ½(1 − cos πs/L)`); past the lead it is applied unchanged to the end of
-/// the run, with no fade-out. Why: a fade-in over a few metres on the running beam itself
-/// is a short ramp of the long waves (the FRA band reaches 304.8 m, amplitudes of
-/// centimetres), a transient the carbody (≈ 1 Hz, ζ ≈ 0.2: decay time 1/(ζω) ≈ 0.8 s) still
-/// carries onto the bridge, so a comfort value depended on how much track was modelled. Over
-/// 60 m the ramp's curvature, ≈ A·π²/(2·60²) = 1.4e-3·A per m², is of the order of the 300 m
-/// wave's own (A·(2π/300)² = 4.4e-4·A), and at the seed study's speeds the transient has
-/// 0.7–2 s to decay before the first coach reaches the comfort window (bridge ± 20 m). The
-/// steps cost ≈ 20 % more for a 240 m train. What it does not cure: Wz still moves by 2–15 %
-/// when the modelled approach doubles, because the carbody also carries the change of support
-/// at the start of the modelled track into its window (`docs/model.md` §13, limitation 8;
-/// open work of issue 24).
+/// Length over which an irregular run's train meets the irregularity, m: the long-wave part
+/// of the profile is faded in with a raised cosine (`w = ½(1 − cos πs/L)`) over this length,
+/// ending [`irregularity_full_from_m`]; from there on it is applied unchanged to the end of
+/// the run, with no fade-out. The train starts in static equilibrium on smooth rigid ground
+/// at the start of the fade ([`lead_in_m`]). Why a long fade: a fade-in over a few metres is
+/// a short ramp of the long waves (the FRA band reaches 304.8 m, amplitudes of centimetres),
+/// a transient the carbody carries for seconds. Over 60 m the ramp's curvature,
+/// ≈ A·π²/(2·60²) = 1.4e-3·A per m², is of the order of the 300 m wave's own
+/// (A·(2π/300)² = 4.4e-4·A).
 pub const IRREGULARITY_LEAD_IN_M: f64 = 60.0;
 
-/// The lead-in a run starts its train with, m: [`IRREGULARITY_LEAD_IN_M`] for a coupled
-/// (vehicle) model on an irregular rail, else none. The one place that decides it, for the
-/// runs (`assess`, `simulate`), their resource estimate and the figures' time axes.
+/// Time the vehicles run over the full irregularity before the first comfort window opens, s
+/// ([`irregularity_full_from_m`]). Why: the start of the profile is a transient that the
+/// carbody (≈ 1 Hz, ζ ≈ 0.2: decay time 1/(ζω) ≈ 0.8 s on the seed coach) carries for
+/// seconds; with the fade ending at a fixed distance, a comfort value depended on how much
+/// track was modelled and how fast the train ran (Wz moved by 3–6 % when the approach
+/// doubled, issue 24). After 3 s (≈ 3.7 decay times) the start has faded to a few per cent of
+/// itself; measured on IR-25.28, class 6, seed 1, 30–85 m/s: approach 30 → 60 → 120 m moves Wz
+/// by at most 0.7 % (test `wz_does_not_follow_the_modelled_approach`). The steps before the
+/// first wheel reaches the modelled track cost a fraction of a coupled step (the structure is
+/// at rest and unloaded; [`coupled::CoupledSystem`] advances the vehicles alone).
+pub const IRREGULARITY_SETTLE_S: f64 = 3.0;
+
+/// Where the irregularity of a run at `speed_m_per_s` is complete, m (x from the entry
+/// bearing): [`IRREGULARITY_SETTLE_S`] of travel before the first comfort window opens
+/// ([`crate::metrics::COMFORT_WINDOW_EXTENSION_M`] before the entry bearing), and never after
+/// `x0`, the start of the running beam (so that every wheel meets the whole profile on the
+/// modelled track). Independent of the modelled approach wherever the approach is shorter
+/// than that distance.
 #[must_use]
-pub fn lead_in_m(coupled: bool, irregular: bool) -> f64 {
+pub fn irregularity_full_from_m(x0: f64, speed_m_per_s: f64) -> f64 {
+    x0.min(-(crate::metrics::COMFORT_WINDOW_EXTENSION_M + speed_m_per_s * IRREGULARITY_SETTLE_S))
+}
+
+/// The lead-in a run at `speed_m_per_s` starts its train with, m before `x0`, the start of
+/// the running beam: for a coupled (vehicle) model on an irregular rail, the fade
+/// [`IRREGULARITY_LEAD_IN_M`] before [`irregularity_full_from_m`]; else none. The one place
+/// that decides it, for the runs (`assess`, `simulate`) and their resource estimate.
+#[must_use]
+pub fn lead_in_m(coupled: bool, irregular: bool, x0: f64, speed_m_per_s: f64) -> f64 {
     if coupled && irregular {
-        IRREGULARITY_LEAD_IN_M
+        IRREGULARITY_LEAD_IN_M + (x0 - irregularity_full_from_m(x0, speed_m_per_s))
     } else {
         0.0
     }

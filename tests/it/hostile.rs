@@ -685,7 +685,7 @@ fn the_train_library_and_the_input_files_are_bounded() {
 /// The estimate counts what `assess` does (`docs/limits.md`, "What the estimate counts"), on
 /// the shipped seed study: the run count by hand — 3 bridges × 6 tracks × (its speeds + 12
 /// bisection probes) × 10 seeds, plus 2 solution-check cases × 2 re-runs × 10 seeds per
-/// bridge —, the 60 m lead-in and the divisor k in the longest run's steps (by hand from
+/// bridge —, the lead-in (its 60 m fade and 3 s of travel) and the divisor k in the longest run's steps (by hand from
 /// `solver::run_steps`), and the terms that scale: halving dt_max at the same divisor rule
 /// cannot shorten the longest run, and turning the solution check off removes its runs.
 #[test]
@@ -697,7 +697,7 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
     let outline = spancheck::assess::outline(&inv, &codes, &o).unwrap();
     let (size, structures) = bounds::sweep_sizes(&inv, &outline, &o);
     assert!(size.seeds >= 1 && size.solution_check && size.bisection_rounds == 12);
-    assert_eq!(size.lead_in_m, spancheck::solver::IRREGULARITY_LEAD_IN_M);
+    assert!(size.irregularity_lead_in);
     let e = bounds::estimate(&size, &structures, Concurrency::Sweep { threads: 2 });
     let speeds: usize = structures.iter().map(|s| s.speeds_m_per_s.len()).sum();
     let bridges = outline.bridges.len();
@@ -716,7 +716,11 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
         .fold(f64::INFINITY, f64::min);
     let hi = st.speeds_m_per_s.iter().copied().fold(0.0, f64::max);
     let k = spancheck::solver::time_step_for(size.dt_s, st.f_cut_hz, hi, size.lambda_min_m).1;
-    let length = st.running_length_m + size.axle_spread_m + 60.0;
+    // The lead-in by hand: the 60 m fade before the point 20 m + 3 s of travel before the
+    // entry bearing, or before the start of the modelled track if that is further out.
+    let x0 = -inv.analysis.approach_length_m;
+    let lead = 60.0 + (x0 + 20.0 + 3.0 * lo).max(0.0);
+    let length = st.running_length_m + size.axle_spread_m + lead;
     let by_hand = spancheck::solver::run_steps(length / lo, st.f1_hz, size.dt_s / f64::from(2 * k));
     assert_eq!(e.longest.3, by_hand, "{e}");
     assert!(e.total_dof_steps > 1e10 && e.total_dof_steps < bounds::MAX_DOF_STEPS_PER_SWEEP);
@@ -729,7 +733,7 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
     assert_eq!(u.runs, runs - bridges * 2 * 2 * size.seeds);
     assert!(u.longest.3 < e.longest.3 && u.shared_bytes < e.shared_bytes);
     let smooth = bounds::SweepSize {
-        lead_in_m: 0.0,
+        irregularity_lead_in: false,
         ..unchecked
     };
     let s = bounds::estimate(&smooth, &structures, Concurrency::Sweep { threads: 2 });

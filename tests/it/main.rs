@@ -23,6 +23,7 @@ mod selftest;
 mod shard;
 mod signal;
 mod static_deflection;
+mod track_start;
 mod train_library;
 mod verification_beamdyn_hslm;
 mod verification_coach_static;

@@ -45,7 +45,7 @@ use spancheck::signal::irregularity::IrregularityConfig;
 use spancheck::solver::coupled::{CoupledResponse, CoupledSystem};
 use spancheck::solver::profile::{ProfileSample, RailProfile};
 use spancheck::solver::vehicle::Consist;
-use spancheck::solver::{moving_force, Newmark, IRREGULARITY_LEAD_IN_M};
+use spancheck::solver::{moving_force, Newmark};
 
 use crate::common::{beam_25_28, rel, repo, seed_inventory};
 
@@ -209,13 +209,12 @@ fn contact_on_ir19(dt_s: f64, h_m: f64) -> (f64, f64) {
         seed: 1,
         ..IrregularityConfig::default()
     };
-    let irr = spancheck::simulate::irregularity(&cfg, &s, spread).unwrap();
+    let irr = spancheck::simulate::irregularity(&cfg, &s, spread, 70.0).unwrap();
     let sys = CoupledSystem::new(&s, &consist, newmark(dt_s))
         .unwrap()
-        .with_lead_in(IRREGULARITY_LEAD_IN_M)
-        .unwrap();
+        .with_irregularity_lead_in();
     let resp = sys
-        .run(70.0, &spancheck::simulate::windowed(&s, &irr))
+        .run(70.0, &spancheck::simulate::windowed(&s, &irr, 70.0))
         .unwrap();
     assert!(
         resp.contact_loss.is_none(),
