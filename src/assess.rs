@@ -318,16 +318,35 @@ pub struct SolutionCheck {
     pub relative_change_dt: Option<f64>,
     /// (half_h − base)/base.
     pub relative_change_h: Option<f64>,
-    /// The tolerance on both changes (`[assessment] solution_check_tolerance`).
+    /// The same with dt/4, run only where dt/2 moved the value beyond the tolerance.
+    #[serde(default)]
+    pub quarter_dt: Option<f64>,
+    /// The same with h/4, run only where h/2 moved the value beyond the tolerance.
+    #[serde(default)]
+    pub quarter_h: Option<f64>,
+    /// (quarter_dt − half_dt)/half_dt.
+    #[serde(default)]
+    pub relative_change_dt_quarter: Option<f64>,
+    /// (quarter_h − half_h)/half_h.
+    #[serde(default)]
+    pub relative_change_h_quarter: Option<f64>,
+    /// The tolerance on every change (`[assessment] solution_check_tolerance`).
     pub tolerance: f64,
-    /// Both changes within the tolerance.
+    /// Both first changes (dt/2, h/2) within the tolerance.
     pub converged: bool,
-    /// `base`, or the refinement that moved the value most when not converged: `half_dt`,
-    /// `half_h` (that value then replaces the assessed one at this speed and track).
+    /// The value used is converged: `converged`, or every direction whose first change
+    /// exceeded the tolerance changed by no more than it from the half to the quarter. False
+    /// flags a verdict resting on a number the refinements have not settled.
+    #[serde(default)]
+    pub refined_converged: bool,
+    /// `base`, or the finest refinement in the direction that moved the value most when not
+    /// converged: `quarter_dt`, `quarter_h` (or `half_dt`, `half_h` where the quarter had no
+    /// credible run); that value then replaces the assessed one at this speed and track.
     pub used: String,
     /// The value used.
     pub used_value: f64,
-    /// The refined runs (dt/2 first, then h/2; seeds in order), for `verify`.
+    /// The refined runs (dt/2, h/2, then dt/4 and h/4 where run; seeds in order), for
+    /// `verify`.
     pub runs: Vec<RunResult>,
 }
 
@@ -1228,7 +1247,9 @@ pub fn assess(
             .collect();
     }
 
-    // The solution check of every governing number: the case re-run with dt/2 and h/2.
+    // The solution check of every governing number: the case re-run with dt/2 and h/2, and
+    // where a refinement moved it beyond the tolerance, once more in that direction (dt/4,
+    // h/4), so that the value the verdict then uses is itself shown converged (or flagged).
     let mut checks: Vec<Vec<SolutionCheck>> = vec![Vec::new(); plans.len()];
     if inv.assessment.solution_check && !overrides.no_refinement {
         let cases: Vec<(usize, String, f64, usize, Quantity)> = plans
@@ -1240,178 +1261,233 @@ pub fn assess(
                     .map(move |(label, v, ti, q)| (bi, label, v, ti, q))
             })
             .collect();
-        // The refined structures (h/2) of the cases' bridges and tracks.
-        let mut fine_keys: Vec<(usize, usize)> = cases.iter().map(|c| (c.0, c.3)).collect();
-        fine_keys.sort_unstable();
-        fine_keys.dedup();
-        let fine_structures: BTreeMap<(usize, usize), Structure> = fine_keys
-            .iter()
-            .copied()
-            .zip(in_order(
-                fine_keys
-                    .par_iter()
-                    .map(|&(bi, ti)| {
-                        let b = plans[bi].bridge;
-                        let fine = Bridge {
-                            element_length_m: 0.5 * b.element_length_m,
-                            ..b.clone()
-                        };
-                        plan.structure(inv, &fine, &tracks[ti])
-                    })
-                    .collect(),
-            )?)
-            .collect();
-        let fine_statics: BTreeMap<(usize, usize), f64> = fine_keys
-            .iter()
-            .copied()
-            .zip(in_order(
-                fine_keys
-                    .par_iter()
-                    .map(|key| {
-                        static_ref::max_static_midspan(&fine_structures[key], &plan.axles)
-                            .map(|x| x.0)
-                    })
-                    .collect(),
-            )?)
-            .collect();
-        // Systems: dt/2 on the assessed structures, and the assessed step on the fine ones.
-        let mut jobs: Vec<(usize, usize, Refinement, f64, usize, u32)> = Vec::new();
-        for (ci, &(bi, _, v, ti, _)) in cases.iter().enumerate() {
-            let k = plan.step_divisor(plans[bi].f_cut_hz, v);
-            for ki in 0..seeds.len() {
-                jobs.push((
-                    ci,
-                    ki,
-                    Refinement {
-                        half_dt: true,
-                        half_h: false,
-                    },
-                    v,
-                    ti,
-                    2 * k,
-                ));
-            }
-            for ki in 0..seeds.len() {
-                jobs.push((
-                    ci,
-                    ki,
-                    Refinement {
-                        half_dt: false,
-                        half_h: true,
-                    },
-                    v,
-                    ti,
-                    k,
-                ));
-            }
-        }
-        let mut keys_dt: Vec<(usize, usize, u32)> = jobs
-            .iter()
-            .filter(|j| j.2.half_dt)
-            .map(|j| (cases[j.0].0, j.4, j.5))
-            .filter(|key| !systems.contains_key(key))
-            .collect();
-        keys_dt.sort_unstable();
-        keys_dt.dedup();
-        let mut keys_h: Vec<(usize, usize, u32)> = jobs
-            .iter()
-            .filter(|j| j.2.half_h)
-            .map(|j| (cases[j.0].0, j.4, j.5))
-            .collect();
-        keys_h.sort_unstable();
-        keys_h.dedup();
-        let mut fine_systems: BTreeMap<(usize, usize, u32), CoupledSystem<'_>> = BTreeMap::new();
-        if let Some(consist) = plan.consist.as_ref() {
-            let built = in_order(
-                keys_dt
-                    .par_iter()
-                    .map(|&(bi, ti, k)| plan.system(&structures[bi][ti], consist, k))
-                    .collect(),
-            )?;
-            systems.extend(keys_dt.iter().copied().zip(built));
-            let built = in_order(
-                keys_h
-                    .par_iter()
-                    .map(|&(bi, ti, k)| plan.system(&fine_structures[&(bi, ti)], consist, k))
-                    .collect(),
-            )?;
-            fine_systems.extend(keys_h.iter().copied().zip(built));
-        }
-        total.fetch_add(jobs.len(), std::sync::atomic::Ordering::Relaxed);
-        let order = longest_first(&jobs, |&(ci, _, _, v, ti, k)| {
-            run_cost(
-                &structures[cases[ci].0][ti],
-                axle_spread_m,
-                v,
-                plan.newmark_k(k).dt_s,
-            )
-        });
-        let mut refined: Vec<(usize, RunResult)> = order
-            .into_iter()
-            .par_bridge()
-            .map(|j| {
-                let (ci, ki, refinement, v, ti, k) = jobs[j];
-                let bi = cases[ci].0;
-                let seed = seeds[ki];
-                let (s, sys, d_sta) = if refinement.half_h {
-                    (
-                        &fine_structures[&(bi, ti)],
-                        fine_systems.get(&(bi, ti, k)),
-                        fine_statics[&(bi, ti)],
-                    )
-                } else {
-                    (
-                        &structures[bi][ti],
-                        systems.get(&(bi, ti, k)),
-                        statics[bi][ti],
-                    )
-                };
-                let (row, _) = plan.run(
-                    s,
-                    sys,
-                    seed.and_then(|k| profiles.get(&(bi, ti, k))),
-                    &tracks[ti],
-                    v,
-                    seed,
-                    d_sta,
-                    &plans[bi].freqs,
-                    Histories::Metrics,
-                    k,
-                );
-                let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                progress(n, total.load(std::sync::atomic::Ordering::Relaxed));
-                (j, row)
-            })
-            .collect();
-        refined.sort_unstable_by_key(|&(j, _)| j);
         let tol = inv.assessment.solution_check_tolerance;
-        for (ci, (bi, label, v, ti, q)) in cases.into_iter().enumerate() {
+        // Runs one level of refinements: (case, refinement) pairs, every seed; returns the
+        // result rows per pair, seeds in order.
+        let run_level = |pairs: &[(usize, Refinement)]| -> Result<Vec<Vec<RunResult>>> {
+            // The refined structures (h/2^n) of the pairs' bridges and tracks.
+            let mut fine_keys: Vec<(usize, usize, u32)> = pairs
+                .iter()
+                .filter(|(_, r)| r.h_halvings > 0)
+                .map(|&(ci, r)| (cases[ci].0, cases[ci].3, r.h_halvings))
+                .collect();
+            fine_keys.sort_unstable();
+            fine_keys.dedup();
+            let fine_structures: BTreeMap<(usize, usize, u32), Structure> = fine_keys
+                .iter()
+                .copied()
+                .zip(in_order(
+                    fine_keys
+                        .par_iter()
+                        .map(|&(bi, ti, n)| {
+                            let b = plans[bi].bridge;
+                            let fine = Bridge {
+                                element_length_m: b.element_length_m / f64::from(1u32 << n),
+                                ..b.clone()
+                            };
+                            plan.structure(inv, &fine, &tracks[ti])
+                        })
+                        .collect(),
+                )?)
+                .collect();
+            let fine_statics: BTreeMap<(usize, usize, u32), f64> = fine_keys
+                .iter()
+                .copied()
+                .zip(in_order(
+                    fine_keys
+                        .par_iter()
+                        .map(|key| {
+                            static_ref::max_static_midspan(&fine_structures[key], &plan.axles)
+                                .map(|x| x.0)
+                        })
+                        .collect(),
+                )?)
+                .collect();
+            // Jobs (pair, seed, divisor): dt/2^n on the assessed structures, the assessed
+            // step on the fine ones.
+            let mut jobs: Vec<(usize, usize, u32)> = Vec::new();
+            for (pi, &(ci, r)) in pairs.iter().enumerate() {
+                let (bi, v) = (cases[ci].0, cases[ci].2);
+                let k = plan.step_divisor(plans[bi].f_cut_hz, v) << r.dt_halvings;
+                for ki in 0..seeds.len() {
+                    jobs.push((pi, ki, k));
+                }
+            }
+            let key_of = |j: &(usize, usize, u32)| {
+                let (ci, r) = pairs[j.0];
+                (cases[ci].0, cases[ci].3, r.h_halvings, j.2)
+            };
+            let mut keys_dt: Vec<(usize, usize, u32)> = jobs
+                .iter()
+                .map(key_of)
+                .filter(|key| key.2 == 0)
+                .map(|(bi, ti, _, k)| (bi, ti, k))
+                .filter(|key| !systems.contains_key(key))
+                .collect();
+            keys_dt.sort_unstable();
+            keys_dt.dedup();
+            let mut keys_h: Vec<(usize, usize, u32, u32)> =
+                jobs.iter().map(key_of).filter(|key| key.2 > 0).collect();
+            keys_h.sort_unstable();
+            keys_h.dedup();
+            let mut fine_systems: BTreeMap<(usize, usize, u32, u32), CoupledSystem<'_>> =
+                BTreeMap::new();
+            let mut dt_systems: BTreeMap<(usize, usize, u32), CoupledSystem<'_>> = BTreeMap::new();
+            if let Some(consist) = plan.consist.as_ref() {
+                let built = in_order(
+                    keys_dt
+                        .par_iter()
+                        .map(|&(bi, ti, k)| plan.system(&structures[bi][ti], consist, k))
+                        .collect(),
+                )?;
+                dt_systems.extend(keys_dt.iter().copied().zip(built));
+                let built = in_order(
+                    keys_h
+                        .par_iter()
+                        .map(|&(bi, ti, n, k)| {
+                            plan.system(&fine_structures[&(bi, ti, n)], consist, k)
+                        })
+                        .collect(),
+                )?;
+                fine_systems.extend(keys_h.iter().copied().zip(built));
+            }
+            total.fetch_add(jobs.len(), std::sync::atomic::Ordering::Relaxed);
+            let order = longest_first(&jobs, |j| {
+                let (bi, ti, n, k) = key_of(j);
+                let s = if n > 0 {
+                    &fine_structures[&(bi, ti, n)]
+                } else {
+                    &structures[bi][ti]
+                };
+                run_cost(
+                    s,
+                    axle_spread_m,
+                    cases[pairs[j.0].0].2,
+                    plan.newmark_k(k).dt_s,
+                )
+            });
+            let mut rows: Vec<(usize, RunResult)> = order
+                .into_iter()
+                .par_bridge()
+                .map(|j| {
+                    let job = jobs[j];
+                    let (bi, ti, n, k) = key_of(&job);
+                    let v = cases[pairs[job.0].0].2;
+                    let seed = seeds[job.1];
+                    let (s, sys, d_sta) = if n > 0 {
+                        (
+                            &fine_structures[&(bi, ti, n)],
+                            fine_systems.get(&(bi, ti, n, k)),
+                            fine_statics[&(bi, ti, n)],
+                        )
+                    } else {
+                        (
+                            &structures[bi][ti],
+                            systems
+                                .get(&(bi, ti, k))
+                                .or_else(|| dt_systems.get(&(bi, ti, k))),
+                            statics[bi][ti],
+                        )
+                    };
+                    let (row, _) = plan.run(
+                        s,
+                        sys,
+                        seed.and_then(|k| profiles.get(&(bi, ti, k))),
+                        &tracks[ti],
+                        v,
+                        seed,
+                        d_sta,
+                        &plans[bi].freqs,
+                        Histories::Metrics,
+                        k,
+                    );
+                    let done_now = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    progress(done_now, total.load(std::sync::atomic::Ordering::Relaxed));
+                    (j, row)
+                })
+                .collect();
+            rows.sort_unstable_by_key(|&(j, _)| j);
+            let mut per_pair = vec![Vec::new(); pairs.len()];
+            for (j, row) in rows {
+                per_pair[jobs[j].0].push(row);
+            }
+            Ok(per_pair)
+        };
+        let value_of = |ci: usize, rows: &[RunResult]| -> Option<f64> {
+            let rs: Vec<&RunResult> = rows.iter().collect();
+            characteristic_of(&rs, &tracks[cases[ci].3], cases[ci].4, plan.statistic)
+        };
+        let base_of = |ci: usize| -> Option<f64> {
+            let (bi, _, v, ti, q) = &cases[ci];
+            let rs: Vec<&RunResult> = runs[*bi]
+                .iter()
+                .filter(|r| r.speed_m_per_s == *v && r.track == tracks[*ti])
+                .collect();
+            characteristic_of(&rs, &tracks[*ti], *q, plan.statistic)
+        };
+        let rel = |x: Option<f64>, from: Option<f64>| match (x, from) {
+            (Some(x), Some(b)) => Some((x - b) / b.abs().max(f64::MIN_POSITIVE)),
+            _ => None,
+        };
+        // Level 1: dt/2 and h/2 of every case.
+        let first: Vec<(usize, Refinement)> = (0..cases.len())
+            .flat_map(|ci| [(ci, Refinement::dt(1)), (ci, Refinement::h(1))])
+            .collect();
+        let first_rows = run_level(&first)?;
+        // Level 2: dt/4 or h/4 where the level-1 change exceeds the tolerance.
+        let beyond = |r: Option<f64>| r.is_some_and(|r| r.abs() > tol);
+        let second: Vec<(usize, Refinement)> = first
+            .iter()
+            .zip(&first_rows)
+            .filter(|((ci, _), rows)| beyond(rel(value_of(*ci, rows), base_of(*ci))))
+            .map(|(&(ci, r), _)| (ci, r.finer()))
+            .collect();
+        let second_rows = run_level(&second)?;
+        for (ci, (bi, label, v, ti, q)) in cases.iter().cloned().enumerate() {
             let p = &plans[bi];
             let track = &tracks[ti];
-            let mine: Vec<(Refinement, RunResult)> = refined
-                .iter()
-                .filter(|(j, _)| jobs[*j].0 == ci)
-                .map(|(j, r)| (jobs[*j].2, r.clone()))
-                .collect();
-            let of = |rs: Vec<&RunResult>| characteristic_of(&rs, track, q, plan.statistic);
-            let base_runs: Vec<&RunResult> = runs[bi]
-                .iter()
-                .filter(|r| r.speed_m_per_s == v && &r.track == track)
-                .collect();
-            let Some(base) = of(base_runs) else { continue };
-            let half_dt = of(mine.iter().filter(|m| m.0.half_dt).map(|m| &m.1).collect());
-            let half_h = of(mine.iter().filter(|m| m.0.half_h).map(|m| &m.1).collect());
-            let rel = |x: Option<f64>| x.map(|x| (x - base) / base.abs().max(f64::MIN_POSITIVE));
-            let (rd, rh) = (rel(half_dt), rel(half_h));
+            let Some(base) = base_of(ci) else { continue };
+            let rows_of = |pairs: &[(usize, Refinement)],
+                           rows: &[Vec<RunResult>],
+                           dt: bool|
+             -> Option<Vec<RunResult>> {
+                pairs
+                    .iter()
+                    .zip(rows)
+                    .find(|((c, r), _)| *c == ci && (r.dt_halvings > 0) == dt)
+                    .map(|(_, rows)| rows.clone())
+            };
+            let level = |dt: bool| {
+                let one = rows_of(&first, &first_rows, dt).unwrap_or_default();
+                let two = rows_of(&second, &second_rows, dt);
+                (one, two)
+            };
+            let ((dt1, dt2), (h1, h2)) = (level(true), level(false));
+            let half_dt = value_of(ci, &dt1);
+            let half_h = value_of(ci, &h1);
+            let quarter_dt = dt2.as_deref().and_then(|r| value_of(ci, r));
+            let quarter_h = h2.as_deref().and_then(|r| value_of(ci, r));
+            let (rd, rh) = (rel(half_dt, Some(base)), rel(half_h, Some(base)));
+            let (rd2, rh2) = (rel(quarter_dt, half_dt), rel(quarter_h, half_h));
             let within = |r: Option<f64>| r.is_none_or(|r| r.abs() <= tol);
             let converged = within(rd) && within(rh);
+            // The direction that moved the value most, at its finest level.
             let (used, used_value) = if converged {
                 ("base", base)
             } else if rd.map_or(0.0, f64::abs) >= rh.map_or(0.0, f64::abs) {
-                ("half_dt", half_dt.unwrap_or(base))
+                match quarter_dt {
+                    Some(x) => ("quarter_dt", x),
+                    None => ("half_dt", half_dt.unwrap_or(base)),
+                }
             } else {
-                ("half_h", half_h.unwrap_or(base))
+                match quarter_h {
+                    Some(x) => ("quarter_h", x),
+                    None => ("half_h", half_h.unwrap_or(base)),
+                }
             };
+            let refined_converged = converged
+                || ((within(rd) || (quarter_dt.is_some() && within(rd2)))
+                    && (within(rh) || (quarter_h.is_some() && within(rh2))));
             if !converged {
                 // The refined value replaces the assessed one at this speed and track.
                 let at: Vec<&RunResult> =
@@ -1448,6 +1524,10 @@ pub fn assess(
                     *slot = row;
                 }
             }
+            let mut all_runs = dt1;
+            all_runs.extend(h1);
+            all_runs.extend(dt2.unwrap_or_default());
+            all_runs.extend(h2.unwrap_or_default());
             checks[bi].push(SolutionCheck {
                 case: label,
                 speed_m_per_s: v,
@@ -1460,11 +1540,16 @@ pub fn assess(
                 half_h,
                 relative_change_dt: rd,
                 relative_change_h: rh,
+                quarter_dt,
+                quarter_h,
+                relative_change_dt_quarter: rd2,
+                relative_change_h_quarter: rh2,
                 tolerance: tol,
                 converged,
+                refined_converged,
                 used: used.to_string(),
                 used_value,
-                runs: mine.into_iter().map(|m| m.1).collect(),
+                runs: all_runs,
             });
         }
     }
@@ -1572,10 +1657,39 @@ pub fn assess(
 /// length, or neither (the run as assessed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Refinement {
-    /// Half the time step of the run.
-    pub half_dt: bool,
-    /// Half the element length of the bridge (the deck and, on the span, the rail).
-    pub half_h: bool,
+    /// How often the run's time step is halved (1: dt/2, 2: dt/4).
+    pub dt_halvings: u32,
+    /// How often the bridge's element length is halved (the deck and, on the span, the rail).
+    pub h_halvings: u32,
+}
+
+impl Refinement {
+    /// The time step halved `n` times.
+    #[must_use]
+    pub fn dt(n: u32) -> Self {
+        Self {
+            dt_halvings: n,
+            h_halvings: 0,
+        }
+    }
+
+    /// The element length halved `n` times.
+    #[must_use]
+    pub fn h(n: u32) -> Self {
+        Self {
+            dt_halvings: 0,
+            h_halvings: n,
+        }
+    }
+
+    /// The next level in the same direction(s).
+    #[must_use]
+    pub fn finer(self) -> Self {
+        Self {
+            dt_halvings: self.dt_halvings + u32::from(self.dt_halvings > 0),
+            h_halvings: self.h_halvings + u32::from(self.h_halvings > 0),
+        }
+    }
 }
 
 /// Re-runs one point of an assessment exactly as [`assess`] ran it (same structure, static
@@ -1632,11 +1746,11 @@ pub fn rerun_refined(
     }
     let freqs = modes::bridge_modes(b, 3)?.frequencies_hz;
     let f_cut = crate::signal::deck::cutoff_hz(freqs[0], Some(freqs[2]))?;
-    let k = plan.step_divisor(f_cut, speed_m_per_s) * if refinement.half_dt { 2 } else { 1 };
+    let k = plan.step_divisor(f_cut, speed_m_per_s) << refinement.dt_halvings;
     let fine;
-    let b = if refinement.half_h {
+    let b = if refinement.h_halvings > 0 {
         fine = Bridge {
-            element_length_m: 0.5 * b.element_length_m,
+            element_length_m: b.element_length_m / f64::from(1u32 << refinement.h_halvings),
             ..b.clone()
         };
         &fine

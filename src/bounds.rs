@@ -911,10 +911,14 @@ pub fn estimate(s: &SweepSize, structures: &[StructureSize], conc: Concurrency) 
             runs.push((st.dofs, st.deck_nodes, v, base));
             probe = probe.max(dofs * base as f64);
             if s.solution_check {
+                // dt/2 and h/2, and at most once more each: dt/4 and h/4.
                 let half_dt = steps_of(s, st, v, 2 * k);
+                let quarter_dt = steps_of(s, st, v, 4 * k);
                 runs.push((st.dofs, st.deck_nodes, v, half_dt));
                 runs.push((2 * st.dofs, 2 * st.deck_nodes, v, base));
-                check = check.max(dofs * half_dt as f64 + 2.0 * dofs * base as f64);
+                runs.push((st.dofs, st.deck_nodes, v, quarter_dt));
+                runs.push((4 * st.dofs, 4 * st.deck_nodes, v, base));
+                check = check.max(dofs * (half_dt + quarter_dt) as f64 + 6.0 * dofs * base as f64);
             }
         }
         e.total_dof_steps += seeds as f64 * (work + s.bisection_rounds as f64 * probe);
@@ -928,12 +932,16 @@ pub fn estimate(s: &SweepSize, structures: &[StructureSize], conc: Concurrency) 
             e.per_run_bytes = e.per_run_bytes.max(run_bytes(s, steps, deck_nodes));
         }
         if s.solution_check {
-            e.modal_bytes = e.modal_bytes.max(modal_bytes(2 * st.deck_dofs));
-            // dt/2 on this structure, and h/2: a structure of twice the DOFs with its system.
+            e.modal_bytes = e.modal_bytes.max(modal_bytes(4 * st.deck_dofs));
+            // dt/2 and dt/4 on this structure, h/2 and h/4: structures of twice and four
+            // times the DOFs with their systems (the running beam gains the span's nodes once
+            // and three times).
+            let quarter_nodes = (3 * st.fine_running_nodes).saturating_sub(2 * st.running_nodes);
             let extra = SOLUTION_CHECK_CASES as u64
-                * (one_system
+                * (2 * one_system
                     + system_bytes(s, st.fine_running_nodes, 2 * st.dofs)
-                    + 10 * 8 * 8 * 2 * st.dofs as u64);
+                    + system_bytes(s, quarter_nodes, 4 * st.dofs)
+                    + 10 * 8 * 8 * 6 * st.dofs as u64);
             match check_extra.iter_mut().find(|(b, _, _)| *b == st.bridge) {
                 Some((_, x, w)) => {
                     *x = (*x).max(extra);
@@ -944,7 +952,8 @@ pub fn estimate(s: &SweepSize, structures: &[StructureSize], conc: Concurrency) 
         }
     }
     if s.solution_check {
-        e.runs += check_extra.len() * SOLUTION_CHECK_CASES * seeds * 2;
+        // At most four refined runs per case and seed (dt/2, h/2, dt/4, h/4).
+        e.runs += check_extra.len() * SOLUTION_CHECK_CASES * seeds * 4;
         e.total_dof_steps += check_extra
             .iter()
             .map(|c| (SOLUTION_CHECK_CASES * seeds) as f64 * c.2)

@@ -212,10 +212,10 @@
   #if b.solution_check.len() > 0 [
     === Solution check
     #table(
-      columns: (auto, 1fr, auto, auto, auto, auto, auto, 1fr),
-      align: (left, left, left, right, right, right, right, left),
-      table.header([*Case*], [*Speed, track*], [*Quantity*], [*Assessed*], [*dt/2 (Δ)*], [*h/2 (Δ)*], [*Tol. %*], [*Outcome*]),
-      ..b.solution_check.map(r => (r.case, [#r.at \ #text(fill: muted, r.resolution)], r.quantity, r.base, r.half_dt, r.half_h, r.tolerance,
+      columns: (auto, 1fr, auto, auto, auto, auto, auto, auto, 1fr),
+      align: (left, left, left, right, right, right, right, right, left),
+      table.header([*Case*], [*Speed, track*], [*Quantity*], [*Assessed*], [*dt/2 (Δ)*], [*h/2 (Δ)*], [*Second refinement (Δ)*], [*Tol. %*], [*Outcome*]),
+      ..b.solution_check.map(r => (r.case, [#r.at \ #text(fill: muted, r.resolution)], r.quantity, r.base, r.half_dt, r.half_h, r.finer, r.tolerance,
         text(fill: if r.converged { pass-col } else { fail-col }, r.outcome))).flatten()
     )
   ]

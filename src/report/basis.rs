@@ -422,8 +422,9 @@ fn settings(inp: &Inputs<'_>) -> Vec<Item> {
                 .find_map(|b| b.solution_check.first())
             {
                 Some(c) => format!(
-                    "governing and proposed-speed cases re-run with dt/2 and h/2; tolerance {} % \
-                     on the relative change",
+                    "governing and proposed-speed cases re-run with dt/2 and h/2, and once more \
+                     (dt/4 or h/4) in a direction that moved the value beyond the tolerance; \
+                     tolerance {} % on each relative change",
                     sig(c.tolerance * 100.0)
                 ),
                 None => "not in these results".into(),

@@ -288,6 +288,8 @@ pub struct SolutionRow {
     pub change_dt: String,
     /// Relative change with h/2, %.
     pub change_h: String,
+    /// The second refinement where one was run (dt/4 against dt/2, h/4 against h/2), or "-".
+    pub finer: String,
     /// Tolerance, %.
     pub tolerance: String,
     /// "converged: the assessed value is used" or "not converged: the h/2 value … is used".
@@ -845,10 +847,35 @@ fn quantity_at(
         .find(|c| c.quantity == q)
 }
 
+/// The second refinements of a check, "dt/4 x (±y % on dt/2)" and the like, or `None`.
+fn finer_text(c: &SolutionCheck, pct: impl Fn(Option<f64>) -> String) -> Option<String> {
+    let parts: Vec<String> = [
+        ("dt/4", "dt/2", c.quarter_dt, c.relative_change_dt_quarter),
+        ("h/4", "h/2", c.quarter_h, c.relative_change_h_quarter),
+    ]
+    .into_iter()
+    .filter_map(|(name, from, x, r)| {
+        x.map(|x| format!("{} ({name}, {} on {from})", sig(x), pct(r)))
+    })
+    .collect();
+    (!parts.is_empty()).then(|| parts.join(", "))
+}
+
+/// Whether the value used is settled, in words, for a check that did not converge at the
+/// first refinement.
+fn settled_text(c: &SolutionCheck) -> &'static str {
+    if c.refined_converged {
+        "the second refinement changed it by no more than the tolerance"
+    } else {
+        "NOT settled by the second refinement either: treat the verdict as undecided"
+    }
+}
+
 fn solution_text(c: &SolutionCheck) -> String {
     let pct = |x: Option<f64>| opt(x, |x| format!("{:+.2} %", x * 100.0));
+    let finer = finer_text(c, pct).map_or(String::new(), |f| format!("; then {f}"));
     format!(
-        "{} re-run with dt/2 and h/2 (dt {} s, h {} m): {} → {} (dt/2, {}), {} (h/2, {}); \
+        "{} re-run with dt/2 and h/2 (dt {} s, h {} m): {} → {} (dt/2, {}), {} (h/2, {}){finer}; \
          tolerance {} %: {}",
         c.quantity.id(),
         sig(c.dt_s),
@@ -863,9 +890,10 @@ fn solution_text(c: &SolutionCheck) -> String {
             "converged, the assessed value is used".to_string()
         } else {
             format!(
-                "NOT converged: the refined value {} ({}) is used in the verdict",
+                "NOT converged: the refined value {} ({}) is used in the verdict; {}",
                 sig(c.used_value),
-                used_label(&c.used)
+                used_label(&c.used),
+                settled_text(c)
             )
         }
     )
@@ -1034,14 +1062,20 @@ fn solution_row(c: &SolutionCheck) -> SolutionRow {
         half_h: format!("{} ({} %)", opt(c.half_h, sig), pct(c.relative_change_h)),
         change_dt: pct(c.relative_change_dt),
         change_h: pct(c.relative_change_h),
+        finer: finer_text(c, |x| format!("{} %", pct(x))).unwrap_or_else(|| "-".into()),
         tolerance: sig(c.tolerance * 100.0),
         outcome: if c.converged {
             "converged".into()
         } else {
             format!(
-                "NOT converged: the {} value {} is used",
+                "NOT converged: the {} value {} is used; {}",
                 used_label(&c.used),
-                sig(c.used_value)
+                sig(c.used_value),
+                if c.refined_converged {
+                    "settled at the second refinement"
+                } else {
+                    "NOT settled at the second refinement"
+                }
             )
         },
         converged: c.converged,
@@ -1053,6 +1087,8 @@ fn used_label(used: &str) -> &str {
     match used {
         "half_dt" => "dt/2",
         "half_h" => "h/2",
+        "quarter_dt" => "dt/4",
+        "quarter_h" => "h/4",
         u => u,
     }
 }
@@ -1682,26 +1718,46 @@ pub(crate) mod tests {
             half_h: Some(2.1),
             relative_change_dt: Some(0.005),
             relative_change_h: Some(0.05),
+            quarter_dt: None,
+            quarter_h: (!converged).then_some(2.11),
+            relative_change_dt_quarter: None,
+            relative_change_h_quarter: (!converged).then_some(0.11 / 21.0),
             tolerance: 0.02,
             converged,
+            refined_converged: true,
             used: used.into(),
-            used_value: if converged { 2.0 } else { 2.1 },
+            used_value: if converged { 2.0 } else { 2.11 },
             runs: Vec::new(),
         }
     }
 
     #[test]
     fn the_solution_check_flags_a_refined_value() {
-        let r = solution_row(&check(false, "half_h"));
+        let r = solution_row(&check(false, "quarter_h"));
         assert!(!r.converged);
-        assert_eq!(r.outcome, "NOT converged: the h/2 value 2.1 is used");
+        assert_eq!(
+            r.outcome,
+            "NOT converged: the h/4 value 2.11 is used; settled at the second refinement"
+        );
         assert_eq!(r.half_dt, "2.01 (+0.50 %)");
         assert_eq!(r.half_h, "2.1 (+5.00 %)");
+        assert_eq!(r.finer, "2.11 (h/4, +0.52 % on h/2)");
         assert_eq!(r.tolerance, "2");
-        assert!(solution_text(&check(false, "half_h"))
-            .contains("NOT converged: the refined value 2.1 (h/2) is used in the verdict"));
+        let text = solution_text(&check(false, "quarter_h"));
+        assert!(text.contains("then 2.11 (h/4, +0.52 % on h/2)"), "{text}");
+        assert!(
+            text.contains("NOT converged: the refined value 2.11 (h/4) is used in the verdict; the second refinement changed it by no more than the tolerance"),
+            "{text}"
+        );
+        let mut unsettled = check(false, "quarter_h");
+        unsettled.refined_converged = false;
+        assert!(solution_row(&unsettled)
+            .outcome
+            .ends_with("NOT settled at the second refinement"));
+        assert!(solution_text(&unsettled).contains("treat the verdict as undecided"));
         let ok = solution_row(&check(true, "base"));
         assert!(ok.converged);
         assert_eq!(ok.outcome, "converged");
+        assert_eq!(ok.finer, "-");
     }
 }

@@ -539,6 +539,11 @@ pub(crate) fn executive_summary(
             .filter(|b| b.solution_check.iter().any(|c| !c.converged))
             .map(|b| b.id.clone())
             .collect();
+        let unsettled: Vec<String> = checked
+            .iter()
+            .filter(|b| b.solution_check.iter().any(|c| !c.refined_converged))
+            .map(|b| b.id.clone())
+            .collect();
         let tol = checked[0].solution_check[0].tolerance;
         out.push(if refined.is_empty() {
             format!(
@@ -550,11 +555,21 @@ pub(crate) fn executive_summary(
         } else {
             format!(
                 "The governing and proposed-speed cases of {} were re-run with half the time \
-                 step and half the element length; for {} a value changed by more than {} % \
-                 and the refined value is the one used in the verdict.",
+                 step and half the element length; for {} a value changed by more than {} %, \
+                 was refined once more in that direction (a quarter), and the finest value is \
+                 the one used in the verdict{}.",
                 plural(checked.len(), "bridge", "bridges"),
                 names(&refined),
-                sig(tol * 100.0)
+                sig(tol * 100.0),
+                if unsettled.is_empty() {
+                    ", settled to the tolerance".to_string()
+                } else {
+                    format!(
+                        "; for {} even that changed by more than the tolerance: those verdicts \
+                         rest on a number the refinements have not settled",
+                        names(&unsettled)
+                    )
+                }
             )
         });
     }

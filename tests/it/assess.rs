@@ -326,3 +326,95 @@ fn no_refinement_runs_the_grid_only_and_verify_reproduces_it() {
     let (code, so, se) = spancheck(&["verify", results.to_str().unwrap(), "--all", "--quiet"]);
     assert_eq!(code, 0, "verify of a --no-refinement assessment: {so}{se}");
 }
+
+/// The solution check's second level (issue 24: "the refined value is used" — and is itself
+/// shown settled): at the tightest tolerance the bounds allow every first refinement moves a
+/// value beyond it, so `assess` refines once more in that direction, records the quarter's
+/// value and its change against the half, and stores the quarter's runs after the halves'.
+/// Reference: each stored refined run equals `rerun_refined` of the same point and
+/// refinement, bit for bit (the same path `verify` and the reports take), and the recorded
+/// changes and the `used`/`refined_converged` decision follow from the stored values by the
+/// definitions of `docs/results-schema.md`.
+#[test]
+fn the_solution_check_refines_a_moving_value_once_more() {
+    use spancheck::assess::{self, Overrides, Refinement};
+    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
+    inv.bridges.truncate(1);
+    inv.assessment.solution_check_tolerance = 1e-4;
+    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
+    let o = Overrides {
+        speeds_m_per_s: Some((60.0, 60.0, 1.0)),
+        tracks: Some(vec!["R2".into()]),
+        ..Overrides::default()
+    };
+    let results = assess::assess(&inv, &codes, &o, &|_, _| {}).unwrap();
+    let b = &results.bridges[0];
+    assert!(!b.solution_check.is_empty(), "the check ran");
+    let tol = inv.assessment.solution_check_tolerance;
+    let mut quarters = 0;
+    for c in &b.solution_check {
+        let seeds = 1;
+        let beyond = |r: Option<f64>| r.is_some_and(|r| r.abs() > tol);
+        let (dt2, h2) = (beyond(c.relative_change_dt), beyond(c.relative_change_h));
+        assert_eq!(c.quarter_dt.is_some(), dt2, "{c:?}");
+        assert_eq!(c.quarter_h.is_some(), h2, "{c:?}");
+        quarters += usize::from(dt2) + usize::from(h2);
+        assert_eq!(
+            c.runs.len(),
+            seeds * (2 + usize::from(dt2) + usize::from(h2)),
+            "{c:?}"
+        );
+        let rel = |x: Option<f64>, from: Option<f64>| x.zip(from).map(|(x, b)| (x - b) / b.abs());
+        assert_eq!(c.relative_change_dt_quarter, rel(c.quarter_dt, c.half_dt));
+        assert_eq!(c.relative_change_h_quarter, rel(c.quarter_h, c.half_h));
+        let within = |r: Option<f64>| r.is_none_or(|r| r.abs() <= tol);
+        assert_eq!(
+            c.converged,
+            within(c.relative_change_dt) && within(c.relative_change_h)
+        );
+        if !c.converged {
+            let dt_moved_most = c.relative_change_dt.map_or(0.0, f64::abs)
+                >= c.relative_change_h.map_or(0.0, f64::abs);
+            let (name, value) = if dt_moved_most {
+                ("quarter_dt", c.quarter_dt)
+            } else {
+                ("quarter_h", c.quarter_h)
+            };
+            assert_eq!(c.used, name, "{c:?}");
+            assert_eq!(Some(c.used_value), value);
+            let settled = (!dt2 || within(c.relative_change_dt_quarter))
+                && (!h2 || within(c.relative_change_h_quarter));
+            assert_eq!(c.refined_converged, settled, "{c:?}");
+        }
+        // The stored runs, against re-runs of each point and refinement.
+        let mut expected = vec![Refinement::dt(1), Refinement::h(1)];
+        if dt2 {
+            expected.push(Refinement::dt(2));
+        }
+        if h2 {
+            expected.push(Refinement::h(2));
+        }
+        for (stored, refinement) in c.runs.iter().zip(expected) {
+            let (fresh, _) = assess::rerun_refined(
+                &inv,
+                &o,
+                &b.id,
+                &c.track,
+                c.speed_m_per_s,
+                stored.seed,
+                refinement,
+            )
+            .unwrap();
+            assert_eq!(
+                format!("{fresh:?}"),
+                format!("{stored:?}"),
+                "{refinement:?} at {} m/s",
+                c.speed_m_per_s
+            );
+        }
+    }
+    assert!(
+        quarters > 0,
+        "at a tolerance of 1e-4 some first refinement moves a value beyond it"
+    );
+}

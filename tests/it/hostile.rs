@@ -684,7 +684,7 @@ fn the_train_library_and_the_input_files_are_bounded() {
 
 /// The estimate counts what `assess` does (`docs/limits.md`, "What the estimate counts"), on
 /// the shipped seed study: the run count by hand — 3 bridges × 6 tracks × (its speeds + 12
-/// bisection probes) × 10 seeds, plus 2 solution-check cases × 2 re-runs × 10 seeds per
+/// bisection probes) × 10 seeds, plus 2 solution-check cases × up to 4 re-runs (dt/2, h/2, dt/4, h/4) × 10 seeds per
 /// bridge —, the lead-in (its 60 m fade and 3 s of travel) and the divisor k in the longest run's steps (by hand from
 /// `solver::run_steps`), and the terms that scale: halving dt_max at the same divisor rule
 /// cannot shorten the longest run, and turning the solution check off removes its runs.
@@ -701,10 +701,10 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
     let e = bounds::estimate(&size, &structures, Concurrency::Sweep { threads: 2 });
     let speeds: usize = structures.iter().map(|s| s.speeds_m_per_s.len()).sum();
     let bridges = outline.bridges.len();
-    let runs = (speeds + structures.len() * 12) * size.seeds + bridges * 2 * 2 * size.seeds;
+    let runs = (speeds + structures.len() * 12) * size.seeds + bridges * 2 * 4 * size.seeds;
     assert_eq!(e.runs, runs);
     // The longest run: the lowest speed of its structure, at the divisor of the highest
-    // speed of the range (a probe may have it), twice that for a dt/2 re-run.
+    // speed of the range (a probe may have it), four times that for a dt/4 re-run.
     let st = structures
         .iter()
         .find(|s| s.bridge == e.longest.0 && s.track == e.longest.1)
@@ -721,7 +721,7 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
     let x0 = -inv.analysis.approach_length_m;
     let lead = 60.0 + (x0 + 20.0 + 3.0 * lo).max(0.0);
     let length = st.running_length_m + size.axle_spread_m + lead;
-    let by_hand = spancheck::solver::run_steps(length / lo, st.f1_hz, size.dt_s / f64::from(2 * k));
+    let by_hand = spancheck::solver::run_steps(length / lo, st.f1_hz, size.dt_s / f64::from(4 * k));
     assert_eq!(e.longest.3, by_hand, "{e}");
     assert!(e.total_dof_steps > 1e10 && e.total_dof_steps < bounds::MAX_DOF_STEPS_PER_SWEEP);
     assert!(e.clone().check().is_ok(), "{e}");
@@ -730,7 +730,7 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
         ..size
     };
     let u = bounds::estimate(&unchecked, &structures, Concurrency::Sweep { threads: 2 });
-    assert_eq!(u.runs, runs - bridges * 2 * 2 * size.seeds);
+    assert_eq!(u.runs, runs - bridges * 2 * 4 * size.seeds);
     assert!(u.longest.3 < e.longest.3 && u.shared_bytes < e.shared_bytes);
     let smooth = bounds::SweepSize {
         irregularity_lead_in: false,
