@@ -1252,305 +1252,334 @@ pub fn assess(
     // h/4), so that the value the verdict then uses is itself shown converged (or flagged).
     let mut checks: Vec<Vec<SolutionCheck>> = vec![Vec::new(); plans.len()];
     if inv.assessment.solution_check && !overrides.no_refinement {
-        let cases: Vec<(usize, String, f64, usize, Quantity)> = plans
-            .iter()
-            .enumerate()
-            .flat_map(|(bi, p)| {
-                check_cases(p, &tables[bi], tracks, codes)
-                    .into_iter()
-                    .map(move |(label, v, ti, q)| (bi, label, v, ti, q))
-            })
-            .collect();
-        let tol = inv.assessment.solution_check_tolerance;
-        // Runs one level of refinements: (case, refinement) pairs, every seed; returns the
-        // result rows per pair, seeds in order.
-        let run_level = |pairs: &[(usize, Refinement)]| -> Result<Vec<Vec<RunResult>>> {
-            // The refined structures (h/2^n) of the pairs' bridges and tracks.
-            let mut fine_keys: Vec<(usize, usize, u32)> = pairs
+        // Rounds: a refined value can move the governing case to another speed or track,
+        // whose number then sets the verdict; that case is checked in the next round, until
+        // every bridge's governing and proposed-speed cases have been checked (at most
+        // MAX_CHECK_ROUNDS rounds).
+        let checked = |bi: usize, v: f64, ti: usize, q: Quantity, checks: &[Vec<SolutionCheck>]| {
+            checks[bi]
                 .iter()
-                .filter(|(_, r)| r.h_halvings > 0)
-                .map(|&(ci, r)| (cases[ci].0, cases[ci].3, r.h_halvings))
-                .collect();
-            fine_keys.sort_unstable();
-            fine_keys.dedup();
-            let fine_structures: BTreeMap<(usize, usize, u32), Structure> = fine_keys
+                .any(|c| c.speed_m_per_s == v && c.track == tracks[ti] && c.quantity == q)
+        };
+        for _round in 0..crate::bounds::MAX_CHECK_ROUNDS {
+            let cases: Vec<(usize, String, f64, usize, Quantity)> = plans
                 .iter()
-                .copied()
-                .zip(in_order(
-                    fine_keys
-                        .par_iter()
-                        .map(|&(bi, ti, n)| {
-                            let b = plans[bi].bridge;
-                            let fine = Bridge {
-                                element_length_m: b.element_length_m / f64::from(1u32 << n),
-                                ..b.clone()
-                            };
-                            plan.structure(inv, &fine, &tracks[ti])
-                        })
-                        .collect(),
-                )?)
-                .collect();
-            let fine_statics: BTreeMap<(usize, usize, u32), f64> = fine_keys
-                .iter()
-                .copied()
-                .zip(in_order(
-                    fine_keys
-                        .par_iter()
-                        .map(|key| {
-                            static_ref::max_static_midspan(&fine_structures[key], &plan.axles)
-                                .map(|x| x.0)
-                        })
-                        .collect(),
-                )?)
-                .collect();
-            // Jobs (pair, seed, divisor): dt/2^n on the assessed structures, the assessed
-            // step on the fine ones.
-            let mut jobs: Vec<(usize, usize, u32)> = Vec::new();
-            for (pi, &(ci, r)) in pairs.iter().enumerate() {
-                let (bi, v) = (cases[ci].0, cases[ci].2);
-                let k = plan.step_divisor(plans[bi].f_cut_hz, v) << r.dt_halvings;
-                for ki in 0..seeds.len() {
-                    jobs.push((pi, ki, k));
-                }
-            }
-            let key_of = |j: &(usize, usize, u32)| {
-                let (ci, r) = pairs[j.0];
-                (cases[ci].0, cases[ci].3, r.h_halvings, j.2)
-            };
-            let mut keys_dt: Vec<(usize, usize, u32)> = jobs
-                .iter()
-                .map(key_of)
-                .filter(|key| key.2 == 0)
-                .map(|(bi, ti, _, k)| (bi, ti, k))
-                .filter(|key| !systems.contains_key(key))
-                .collect();
-            keys_dt.sort_unstable();
-            keys_dt.dedup();
-            let mut keys_h: Vec<(usize, usize, u32, u32)> =
-                jobs.iter().map(key_of).filter(|key| key.2 > 0).collect();
-            keys_h.sort_unstable();
-            keys_h.dedup();
-            let mut fine_systems: BTreeMap<(usize, usize, u32, u32), CoupledSystem<'_>> =
-                BTreeMap::new();
-            let mut dt_systems: BTreeMap<(usize, usize, u32), CoupledSystem<'_>> = BTreeMap::new();
-            if let Some(consist) = plan.consist.as_ref() {
-                let built = in_order(
-                    keys_dt
-                        .par_iter()
-                        .map(|&(bi, ti, k)| plan.system(&structures[bi][ti], consist, k))
-                        .collect(),
-                )?;
-                dt_systems.extend(keys_dt.iter().copied().zip(built));
-                let built = in_order(
-                    keys_h
-                        .par_iter()
-                        .map(|&(bi, ti, n, k)| {
-                            plan.system(&fine_structures[&(bi, ti, n)], consist, k)
-                        })
-                        .collect(),
-                )?;
-                fine_systems.extend(keys_h.iter().copied().zip(built));
-            }
-            total.fetch_add(jobs.len(), std::sync::atomic::Ordering::Relaxed);
-            let order = longest_first(&jobs, |j| {
-                let (bi, ti, n, k) = key_of(j);
-                let s = if n > 0 {
-                    &fine_structures[&(bi, ti, n)]
-                } else {
-                    &structures[bi][ti]
-                };
-                run_cost(
-                    s,
-                    axle_spread_m,
-                    cases[pairs[j.0].0].2,
-                    plan.newmark_k(k).dt_s,
-                )
-            });
-            let mut rows: Vec<(usize, RunResult)> = order
-                .into_iter()
-                .par_bridge()
-                .map(|j| {
-                    let job = jobs[j];
-                    let (bi, ti, n, k) = key_of(&job);
-                    let v = cases[pairs[job.0].0].2;
-                    let seed = seeds[job.1];
-                    let (s, sys, d_sta) = if n > 0 {
-                        (
-                            &fine_structures[&(bi, ti, n)],
-                            fine_systems.get(&(bi, ti, n, k)),
-                            fine_statics[&(bi, ti, n)],
-                        )
-                    } else {
-                        (
-                            &structures[bi][ti],
-                            systems
-                                .get(&(bi, ti, k))
-                                .or_else(|| dt_systems.get(&(bi, ti, k))),
-                            statics[bi][ti],
-                        )
-                    };
-                    let (row, _) = plan.run(
-                        s,
-                        sys,
-                        seed.and_then(|k| profiles.get(&(bi, ti, k))),
-                        &tracks[ti],
-                        v,
-                        seed,
-                        d_sta,
-                        &plans[bi].freqs,
-                        Histories::Metrics,
-                        k,
-                    );
-                    let done_now = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                    progress(done_now, total.load(std::sync::atomic::Ordering::Relaxed));
-                    (j, row)
+                .enumerate()
+                .flat_map(|(bi, p)| {
+                    check_cases(p, &tables[bi], tracks, codes)
+                        .into_iter()
+                        .map(move |(label, v, ti, q)| (bi, label, v, ti, q))
                 })
+                .filter(|&(bi, _, v, ti, q)| !checked(bi, v, ti, q, &checks))
                 .collect();
-            rows.sort_unstable_by_key(|&(j, _)| j);
-            let mut per_pair = vec![Vec::new(); pairs.len()];
-            for (j, row) in rows {
-                per_pair[jobs[j].0].push(row);
+            if cases.is_empty() {
+                break;
             }
-            Ok(per_pair)
-        };
-        let value_of = |ci: usize, rows: &[RunResult]| -> Option<f64> {
-            let rs: Vec<&RunResult> = rows.iter().collect();
-            characteristic_of(&rs, &tracks[cases[ci].3], cases[ci].4, plan.statistic)
-        };
-        let base_of = |ci: usize| -> Option<f64> {
-            let (bi, _, v, ti, q) = &cases[ci];
-            let rs: Vec<&RunResult> = runs[*bi]
-                .iter()
-                .filter(|r| r.speed_m_per_s == *v && r.track == tracks[*ti])
-                .collect();
-            characteristic_of(&rs, &tracks[*ti], *q, plan.statistic)
-        };
-        let rel = |x: Option<f64>, from: Option<f64>| match (x, from) {
-            (Some(x), Some(b)) => Some((x - b) / b.abs().max(f64::MIN_POSITIVE)),
-            _ => None,
-        };
-        // Level 1: dt/2 and h/2 of every case.
-        let first: Vec<(usize, Refinement)> = (0..cases.len())
-            .flat_map(|ci| [(ci, Refinement::dt(1)), (ci, Refinement::h(1))])
-            .collect();
-        let first_rows = run_level(&first)?;
-        // Level 2: dt/4 or h/4 where the level-1 change exceeds the tolerance.
-        let beyond = |r: Option<f64>| r.is_some_and(|r| r.abs() > tol);
-        let second: Vec<(usize, Refinement)> = first
-            .iter()
-            .zip(&first_rows)
-            .filter(|((ci, _), rows)| beyond(rel(value_of(*ci, rows), base_of(*ci))))
-            .map(|(&(ci, r), _)| (ci, r.finer()))
-            .collect();
-        let second_rows = run_level(&second)?;
-        for (ci, (bi, label, v, ti, q)) in cases.iter().cloned().enumerate() {
-            let p = &plans[bi];
-            let track = &tracks[ti];
-            let Some(base) = base_of(ci) else { continue };
-            let rows_of = |pairs: &[(usize, Refinement)],
-                           rows: &[Vec<RunResult>],
-                           dt: bool|
-             -> Option<Vec<RunResult>> {
-                pairs
+            let tol = inv.assessment.solution_check_tolerance;
+            // Runs one level of refinements: (case, refinement) pairs, every seed; returns the
+            // result rows per pair, seeds in order.
+            let run_level = |pairs: &[(usize, Refinement)]| -> Result<Vec<Vec<RunResult>>> {
+                // The refined structures (h/2^n) of the pairs' bridges and tracks.
+                let mut fine_keys: Vec<(usize, usize, u32)> = pairs
                     .iter()
-                    .zip(rows)
-                    .find(|((c, r), _)| *c == ci && (r.dt_halvings > 0) == dt)
-                    .map(|(_, rows)| rows.clone())
-            };
-            let level = |dt: bool| {
-                let one = rows_of(&first, &first_rows, dt).unwrap_or_default();
-                let two = rows_of(&second, &second_rows, dt);
-                (one, two)
-            };
-            let ((dt1, dt2), (h1, h2)) = (level(true), level(false));
-            let half_dt = value_of(ci, &dt1);
-            let half_h = value_of(ci, &h1);
-            let quarter_dt = dt2.as_deref().and_then(|r| value_of(ci, r));
-            let quarter_h = h2.as_deref().and_then(|r| value_of(ci, r));
-            let (rd, rh) = (rel(half_dt, Some(base)), rel(half_h, Some(base)));
-            let (rd2, rh2) = (rel(quarter_dt, half_dt), rel(quarter_h, half_h));
-            let within = |r: Option<f64>| r.is_none_or(|r| r.abs() <= tol);
-            let converged = within(rd) && within(rh);
-            // The direction that moved the value most, at its finest level.
-            let (used, used_value) = if converged {
-                ("base", base)
-            } else if rd.map_or(0.0, f64::abs) >= rh.map_or(0.0, f64::abs) {
-                match quarter_dt {
-                    Some(x) => ("quarter_dt", x),
-                    None => ("half_dt", half_dt.unwrap_or(base)),
-                }
-            } else {
-                match quarter_h {
-                    Some(x) => ("quarter_h", x),
-                    None => ("half_h", half_h.unwrap_or(base)),
-                }
-            };
-            let refined_converged = converged
-                || ((within(rd) || (quarter_dt.is_some() && within(rd2)))
-                    && (within(rh) || (quarter_h.is_some() && within(rh2))));
-            if !converged {
-                // The refined value replaces the assessed one at this speed and track.
-                let at: Vec<&RunResult> =
-                    runs[bi].iter().filter(|r| r.speed_m_per_s == v).collect();
-                let irregular = at.iter().any(|r| r.seed.is_some());
-                let (mut quantities, spectrum) =
-                    characteristic_values(&at, tracks, plan.statistic, irregular);
-                let others = tracks
+                    .filter(|(_, r)| r.h_halvings > 0)
+                    .map(|&(ci, r)| (cases[ci].0, cases[ci].3, r.h_halvings))
+                    .collect();
+                fine_keys.sort_unstable();
+                fine_keys.dedup();
+                let fine_structures: BTreeMap<(usize, usize, u32), Structure> = fine_keys
                     .iter()
-                    .filter(|t| *t != track)
-                    .filter_map(|t| {
-                        let rs: Vec<&RunResult> =
-                            at.iter().copied().filter(|r| &r.track == t).collect();
-                        characteristic_of(&rs, t, q, plan.statistic).map(|x| (x, t.clone()))
-                    })
-                    .fold(None::<(f64, String)>, |a, b| match a {
-                        Some(a) if a.0 >= b.0 => Some(a),
-                        _ => Some(b),
-                    });
-                if let Some(c) = quantities.iter_mut().find(|c| c.quantity == q) {
-                    match others {
-                        Some((x, t)) if x > used_value => {
-                            c.value = x;
-                            c.track = t;
-                        }
-                        _ => {
-                            c.value = used_value;
-                            c.track = track.clone();
-                        }
+                    .copied()
+                    .zip(in_order(
+                        fine_keys
+                            .par_iter()
+                            .map(|&(bi, ti, n)| {
+                                let b = plans[bi].bridge;
+                                let fine = Bridge {
+                                    element_length_m: b.element_length_m / f64::from(1u32 << n),
+                                    ..b.clone()
+                                };
+                                plan.structure(inv, &fine, &tracks[ti])
+                            })
+                            .collect(),
+                    )?)
+                    .collect();
+                let fine_statics: BTreeMap<(usize, usize, u32), f64> = fine_keys
+                    .iter()
+                    .copied()
+                    .zip(in_order(
+                        fine_keys
+                            .par_iter()
+                            .map(|key| {
+                                static_ref::max_static_midspan(&fine_structures[key], &plan.axles)
+                                    .map(|x| x.0)
+                            })
+                            .collect(),
+                    )?)
+                    .collect();
+                // Jobs (pair, seed, divisor): dt/2^n on the assessed structures, the assessed
+                // step on the fine ones.
+                let mut jobs: Vec<(usize, usize, u32)> = Vec::new();
+                for (pi, &(ci, r)) in pairs.iter().enumerate() {
+                    let (bi, v) = (cases[ci].0, cases[ci].2);
+                    let k = plan.step_divisor(plans[bi].f_cut_hz, v) << r.dt_halvings;
+                    for ki in 0..seeds.len() {
+                        jobs.push((pi, ki, k));
                     }
                 }
-                let row = evaluate_row(p, v, &at, quantities, spectrum)?;
-                if let Some(slot) = tables[bi].iter_mut().find(|s| s.speed_m_per_s == v) {
-                    *slot = row;
+                let key_of = |j: &(usize, usize, u32)| {
+                    let (ci, r) = pairs[j.0];
+                    (cases[ci].0, cases[ci].3, r.h_halvings, j.2)
+                };
+                let mut keys_dt: Vec<(usize, usize, u32)> = jobs
+                    .iter()
+                    .map(key_of)
+                    .filter(|key| key.2 == 0)
+                    .map(|(bi, ti, _, k)| (bi, ti, k))
+                    .filter(|key| !systems.contains_key(key))
+                    .collect();
+                keys_dt.sort_unstable();
+                keys_dt.dedup();
+                let mut keys_h: Vec<(usize, usize, u32, u32)> =
+                    jobs.iter().map(key_of).filter(|key| key.2 > 0).collect();
+                keys_h.sort_unstable();
+                keys_h.dedup();
+                let mut fine_systems: BTreeMap<(usize, usize, u32, u32), CoupledSystem<'_>> =
+                    BTreeMap::new();
+                let mut dt_systems: BTreeMap<(usize, usize, u32), CoupledSystem<'_>> =
+                    BTreeMap::new();
+                if let Some(consist) = plan.consist.as_ref() {
+                    let built = in_order(
+                        keys_dt
+                            .par_iter()
+                            .map(|&(bi, ti, k)| plan.system(&structures[bi][ti], consist, k))
+                            .collect(),
+                    )?;
+                    dt_systems.extend(keys_dt.iter().copied().zip(built));
+                    let built = in_order(
+                        keys_h
+                            .par_iter()
+                            .map(|&(bi, ti, n, k)| {
+                                plan.system(&fine_structures[&(bi, ti, n)], consist, k)
+                            })
+                            .collect(),
+                    )?;
+                    fine_systems.extend(keys_h.iter().copied().zip(built));
                 }
+                total.fetch_add(jobs.len(), std::sync::atomic::Ordering::Relaxed);
+                let order = longest_first(&jobs, |j| {
+                    let (bi, ti, n, k) = key_of(j);
+                    let s = if n > 0 {
+                        &fine_structures[&(bi, ti, n)]
+                    } else {
+                        &structures[bi][ti]
+                    };
+                    run_cost(
+                        s,
+                        axle_spread_m,
+                        cases[pairs[j.0].0].2,
+                        plan.newmark_k(k).dt_s,
+                    )
+                });
+                let mut rows: Vec<(usize, RunResult)> = order
+                    .into_iter()
+                    .par_bridge()
+                    .map(|j| {
+                        let job = jobs[j];
+                        let (bi, ti, n, k) = key_of(&job);
+                        let v = cases[pairs[job.0].0].2;
+                        let seed = seeds[job.1];
+                        let (s, sys, d_sta) = if n > 0 {
+                            (
+                                &fine_structures[&(bi, ti, n)],
+                                fine_systems.get(&(bi, ti, n, k)),
+                                fine_statics[&(bi, ti, n)],
+                            )
+                        } else {
+                            (
+                                &structures[bi][ti],
+                                systems
+                                    .get(&(bi, ti, k))
+                                    .or_else(|| dt_systems.get(&(bi, ti, k))),
+                                statics[bi][ti],
+                            )
+                        };
+                        let (row, _) = plan.run(
+                            s,
+                            sys,
+                            seed.and_then(|k| profiles.get(&(bi, ti, k))),
+                            &tracks[ti],
+                            v,
+                            seed,
+                            d_sta,
+                            &plans[bi].freqs,
+                            Histories::Metrics,
+                            k,
+                        );
+                        let done_now = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                        progress(done_now, total.load(std::sync::atomic::Ordering::Relaxed));
+                        (j, row)
+                    })
+                    .collect();
+                rows.sort_unstable_by_key(|&(j, _)| j);
+                let mut per_pair = vec![Vec::new(); pairs.len()];
+                for (j, row) in rows {
+                    per_pair[jobs[j].0].push(row);
+                }
+                Ok(per_pair)
+            };
+            let value_of = |ci: usize, rows: &[RunResult]| -> Option<f64> {
+                let rs: Vec<&RunResult> = rows.iter().collect();
+                characteristic_of(&rs, &tracks[cases[ci].3], cases[ci].4, plan.statistic)
+            };
+            let base_of = |ci: usize| -> Option<f64> {
+                let (bi, _, v, ti, q) = &cases[ci];
+                let rs: Vec<&RunResult> = runs[*bi]
+                    .iter()
+                    .filter(|r| r.speed_m_per_s == *v && r.track == tracks[*ti])
+                    .collect();
+                characteristic_of(&rs, &tracks[*ti], *q, plan.statistic)
+            };
+            let rel = |x: Option<f64>, from: Option<f64>| match (x, from) {
+                (Some(x), Some(b)) => Some((x - b) / b.abs().max(f64::MIN_POSITIVE)),
+                _ => None,
+            };
+            // Level 1: dt/2 and h/2 of every case.
+            let first: Vec<(usize, Refinement)> = (0..cases.len())
+                .flat_map(|ci| [(ci, Refinement::dt(1)), (ci, Refinement::h(1))])
+                .collect();
+            let first_rows = run_level(&first)?;
+            // Level 2: dt/4 or h/4 where the level-1 change exceeds the tolerance.
+            let beyond = |r: Option<f64>| r.is_some_and(|r| r.abs() > tol);
+            let second: Vec<(usize, Refinement)> = first
+                .iter()
+                .zip(&first_rows)
+                .filter(|((ci, _), rows)| beyond(rel(value_of(*ci, rows), base_of(*ci))))
+                .map(|(&(ci, r), _)| (ci, r.finer()))
+                .collect();
+            let second_rows = run_level(&second)?;
+            for (ci, (bi, label, v, ti, q)) in cases.iter().cloned().enumerate() {
+                let p = &plans[bi];
+                let track = &tracks[ti];
+                let Some(base) = base_of(ci) else { continue };
+                let rows_of = |pairs: &[(usize, Refinement)],
+                               rows: &[Vec<RunResult>],
+                               dt: bool|
+                 -> Option<Vec<RunResult>> {
+                    pairs
+                        .iter()
+                        .zip(rows)
+                        .find(|((c, r), _)| *c == ci && (r.dt_halvings > 0) == dt)
+                        .map(|(_, rows)| rows.clone())
+                };
+                let level = |dt: bool| {
+                    let one = rows_of(&first, &first_rows, dt).unwrap_or_default();
+                    let two = rows_of(&second, &second_rows, dt);
+                    (one, two)
+                };
+                let ((dt1, dt2), (h1, h2)) = (level(true), level(false));
+                let half_dt = value_of(ci, &dt1);
+                let half_h = value_of(ci, &h1);
+                let quarter_dt = dt2.as_deref().and_then(|r| value_of(ci, r));
+                let quarter_h = h2.as_deref().and_then(|r| value_of(ci, r));
+                let (rd, rh) = (rel(half_dt, Some(base)), rel(half_h, Some(base)));
+                let (rd2, rh2) = (rel(quarter_dt, half_dt), rel(quarter_h, half_h));
+                let within = |r: Option<f64>| r.is_none_or(|r| r.abs() <= tol);
+                let converged = within(rd) && within(rh);
+                // The direction that moved the value most, at its finest level.
+                let (used, used_value) = if converged {
+                    ("base", base)
+                } else if rd.map_or(0.0, f64::abs) >= rh.map_or(0.0, f64::abs) {
+                    match quarter_dt {
+                        Some(x) => ("quarter_dt", x),
+                        None => ("half_dt", half_dt.unwrap_or(base)),
+                    }
+                } else {
+                    match quarter_h {
+                        Some(x) => ("quarter_h", x),
+                        None => ("half_h", half_h.unwrap_or(base)),
+                    }
+                };
+                let refined_converged = converged
+                    || ((within(rd) || (quarter_dt.is_some() && within(rd2)))
+                        && (within(rh) || (quarter_h.is_some() && within(rh2))));
+                if !converged {
+                    // The refined value replaces the assessed one at this speed and track.
+                    let at: Vec<&RunResult> =
+                        runs[bi].iter().filter(|r| r.speed_m_per_s == v).collect();
+                    let irregular = at.iter().any(|r| r.seed.is_some());
+                    let (mut quantities, spectrum) =
+                        characteristic_values(&at, tracks, plan.statistic, irregular);
+                    let others = tracks
+                        .iter()
+                        .filter(|t| *t != track)
+                        .filter_map(|t| {
+                            let rs: Vec<&RunResult> =
+                                at.iter().copied().filter(|r| &r.track == t).collect();
+                            characteristic_of(&rs, t, q, plan.statistic).map(|x| (x, t.clone()))
+                        })
+                        .fold(None::<(f64, String)>, |a, b| match a {
+                            Some(a) if a.0 >= b.0 => Some(a),
+                            _ => Some(b),
+                        });
+                    if let Some(c) = quantities.iter_mut().find(|c| c.quantity == q) {
+                        match others {
+                            Some((x, t)) if x > used_value => {
+                                c.value = x;
+                                c.track = t;
+                            }
+                            _ => {
+                                c.value = used_value;
+                                c.track = track.clone();
+                            }
+                        }
+                    }
+                    let row = evaluate_row(p, v, &at, quantities, spectrum)?;
+                    if let Some(slot) = tables[bi].iter_mut().find(|s| s.speed_m_per_s == v) {
+                        *slot = row;
+                    }
+                }
+                let mut all_runs = dt1;
+                all_runs.extend(h1);
+                all_runs.extend(dt2.unwrap_or_default());
+                all_runs.extend(h2.unwrap_or_default());
+                checks[bi].push(SolutionCheck {
+                    case: label,
+                    speed_m_per_s: v,
+                    track: track.clone(),
+                    quantity: q,
+                    dt_s: plan.newmark_k(plan.step_divisor(p.f_cut_hz, v)).dt_s,
+                    element_length_m: p.bridge.element_length_m,
+                    base,
+                    half_dt,
+                    half_h,
+                    relative_change_dt: rd,
+                    relative_change_h: rh,
+                    quarter_dt,
+                    quarter_h,
+                    relative_change_dt_quarter: rd2,
+                    relative_change_h_quarter: rh2,
+                    tolerance: tol,
+                    converged,
+                    refined_converged,
+                    used: used.to_string(),
+                    used_value,
+                    runs: all_runs,
+                });
             }
-            let mut all_runs = dt1;
-            all_runs.extend(h1);
-            all_runs.extend(dt2.unwrap_or_default());
-            all_runs.extend(h2.unwrap_or_default());
-            checks[bi].push(SolutionCheck {
-                case: label,
-                speed_m_per_s: v,
-                track: track.clone(),
-                quantity: q,
-                dt_s: plan.newmark_k(plan.step_divisor(p.f_cut_hz, v)).dt_s,
-                element_length_m: p.bridge.element_length_m,
-                base,
-                half_dt,
-                half_h,
-                relative_change_dt: rd,
-                relative_change_h: rh,
-                quarter_dt,
-                quarter_h,
-                relative_change_dt_quarter: rd2,
-                relative_change_h_quarter: rh2,
-                tolerance: tol,
-                converged,
-                refined_converged,
-                used: used.to_string(),
-                used_value,
-                runs: all_runs,
-            });
+        }
+        // The labels as the final tables decide: a case checked in an earlier round that no
+        // longer governs is `superseded` (its refined value stands; another case governs).
+        for (bi, p) in plans.iter().enumerate() {
+            let now = check_cases(p, &tables[bi], tracks, codes);
+            for c in &mut checks[bi] {
+                c.case = now
+                    .iter()
+                    .find(|(_, v, ti, q)| {
+                        *v == c.speed_m_per_s && tracks[*ti] == c.track && *q == c.quantity
+                    })
+                    .map_or_else(|| "superseded".to_string(), |(label, ..)| label.clone());
+            }
         }
     }
 

@@ -772,9 +772,14 @@ pub struct SweepSize {
     pub solution_check: bool,
 }
 
-/// Most cases the solution check re-runs per bridge: the governing case and the worst case
-/// at the proposed speed (`check_cases` in `src/assess.rs`).
+/// Most cases the solution check re-runs per bridge in one round: the governing case and the
+/// worst case at the proposed speed (`check_cases` in `src/assess.rs`).
 pub const SOLUTION_CHECK_CASES: usize = 2;
+
+/// Most rounds of the solution check: a refined value can move the governing case to
+/// another speed or track, which the next round checks (`assess`). Four rounds cover a
+/// governing case that moves three times; the estimate counts every round.
+pub const MAX_CHECK_ROUNDS: usize = 4;
 
 /// The time-step divisor k of a run at `v` on `st` ([`crate::solver::time_step_for`]).
 fn divisor(s: &SweepSize, st: &StructureSize, v: f64) -> u32 {
@@ -952,11 +957,12 @@ pub fn estimate(s: &SweepSize, structures: &[StructureSize], conc: Concurrency) 
         }
     }
     if s.solution_check {
-        // At most four refined runs per case and seed (dt/2, h/2, dt/4, h/4).
-        e.runs += check_extra.len() * SOLUTION_CHECK_CASES * seeds * 4;
+        // At most four refined runs per case and seed (dt/2, h/2, dt/4, h/4), in each of
+        // at most MAX_CHECK_ROUNDS rounds.
+        e.runs += check_extra.len() * SOLUTION_CHECK_CASES * MAX_CHECK_ROUNDS * seeds * 4;
         e.total_dof_steps += check_extra
             .iter()
-            .map(|c| (SOLUTION_CHECK_CASES * seeds) as f64 * c.2)
+            .map(|c| (SOLUTION_CHECK_CASES * MAX_CHECK_ROUNDS * seeds) as f64 * c.2)
             .sum::<f64>();
         let extra: u64 = check_extra.iter().map(|c| c.1).sum();
         e.shared_bytes = e.shared_bytes.saturating_add(extra);

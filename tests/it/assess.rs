@@ -418,3 +418,137 @@ fn the_solution_check_refines_a_moving_value_once_more() {
         "at a tolerance of 1e-4 some first refinement moves a value beyond it"
     );
 }
+
+/// The number that sets a verdict is the one checked: after the solution check (which may
+/// replace values and so move the governing case to another speed or track, checked in a
+/// further round), every bridge whose limit is a failure has a check labelled `governing` at
+/// its governing speed, track and quantity; a check of a case that no longer governs is
+/// labelled `superseded`, never `governing`.
+#[test]
+fn the_governing_number_is_the_checked_one() {
+    use spancheck::assess::{self, Overrides};
+    use spancheck::compliance::LimitedBy;
+    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
+    inv.assessment.solution_check_tolerance = 1e-4;
+    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
+    let o = Overrides {
+        tracks: Some(vec!["R2".into()]),
+        ..Overrides::default()
+    };
+    let results = assess::assess(&inv, &codes, &o, &|_, _| {}).unwrap();
+    let mut failures = 0;
+    for b in &results.bridges {
+        let governing: Vec<_> = b
+            .solution_check
+            .iter()
+            .filter(|c| c.case == "governing")
+            .collect();
+        assert!(governing.len() <= 1, "{}: {governing:?}", b.id);
+        let labels: Vec<String> = b
+            .solution_check
+            .iter()
+            .map(|c| format!("{} {} m/s {} {}", c.case, c.speed_m_per_s, c.track, c.used))
+            .collect();
+        eprintln!("{}: {labels:?}", b.id);
+        let Some(g) = b.governing.as_ref() else {
+            continue;
+        };
+        if g.cause != LimitedBy::Failure || g.rule.quantity.is_none() {
+            continue;
+        }
+        failures += 1;
+        let c = governing
+            .first()
+            .unwrap_or_else(|| panic!("{}: the governing case was not checked", b.id));
+        assert_eq!(c.speed_m_per_s, g.speed_m_per_s, "{}", b.id);
+        assert_eq!(Some(&c.track), g.rule.track.as_ref(), "{}", b.id);
+        assert_eq!(Some(c.quantity), g.rule.quantity, "{}", b.id);
+        for s in b.solution_check.iter().filter(|c| c.case == "superseded") {
+            assert!(
+                s.speed_m_per_s != g.speed_m_per_s || Some(&s.track) != g.rule.track.as_ref(),
+                "{}: a superseded check at the governing case",
+                b.id
+            );
+        }
+    }
+    assert!(
+        failures > 0,
+        "the fixture has a bridge limited by a failure"
+    );
+}
+
+/// The rounds of the solution check: with the comfort limit set between the assessed and
+/// the refined value of S-19.4's governing case, the refinement turns that failure into a
+/// pass, the governing case moves to another speed, and a further round checks it. The
+/// first case stays in the results, labelled `superseded`.
+#[test]
+fn a_refinement_that_moves_the_governing_case_is_followed_by_a_check_of_the_new_one() {
+    use spancheck::assess::{self, Overrides};
+    use spancheck::compliance::LimitedBy;
+    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
+    inv.bridges.truncate(1);
+    inv.assessment.solution_check_tolerance = 1e-4;
+    let o = Overrides {
+        tracks: Some(vec!["R2".into()]),
+        ..Overrides::default()
+    };
+    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
+    let first = assess::assess(&inv, &codes, &o, &|_, _| {}).unwrap();
+    let b = &first.bridges[0];
+    let g = b.governing.as_ref().expect("a governing case");
+    assert_eq!(g.cause, LimitedBy::Failure);
+    assert_eq!(
+        g.rule.rule_id, "EN1990-A2-BV-ACCEPTABLE",
+        "the fixture's comfort rule governs"
+    );
+    let c = b
+        .solution_check
+        .iter()
+        .find(|c| c.case == "governing")
+        .unwrap();
+    assert!(
+        c.used_value < c.base,
+        "the refinement lowers the governing value: {} → {}",
+        c.base,
+        c.used_value
+    );
+    // The limit between the two: the assessed value fails it, the refined one passes.
+    let limit = 0.5 * (c.base + c.used_value);
+    let dir = tmp("codes-moved-limit");
+    for e in std::fs::read_dir(repo("codes")).unwrap() {
+        let p = e.unwrap().path();
+        let mut text = std::fs::read_to_string(&p).unwrap();
+        if p.file_name().unwrap() == "en1990-a2-2005.toml" {
+            let at = text.find("id = \"EN1990-A2-BV-ACCEPTABLE\"").unwrap();
+            let rel = text[at..].find("limit = 2.0\n").unwrap();
+            text.replace_range(at + rel..at + rel + 12, &format!("limit = {limit:?}\n"));
+        }
+        std::fs::write(dir.join(p.file_name().unwrap()), text).unwrap();
+    }
+    let moved = spancheck::codes::load_dir(&dir).unwrap();
+    let second = assess::assess(&inv, &moved, &o, &|_, _| {}).unwrap();
+    let b2 = &second.bridges[0];
+    let old = b2
+        .solution_check
+        .iter()
+        .find(|x| {
+            x.speed_m_per_s == c.speed_m_per_s && x.track == c.track && x.quantity == c.quantity
+        })
+        .expect("the first round's case is kept");
+    assert_eq!(old.case, "superseded", "{:?}", b2.solution_check);
+    let g2 = b2.governing.as_ref().expect("a governing case");
+    assert_ne!(
+        g2.speed_m_per_s, c.speed_m_per_s,
+        "the governing case moved"
+    );
+    if g2.cause == LimitedBy::Failure && g2.rule.quantity.is_some() {
+        let now = b2
+            .solution_check
+            .iter()
+            .find(|x| x.case == "governing")
+            .expect("the new governing case is checked");
+        assert_eq!(now.speed_m_per_s, g2.speed_m_per_s);
+        assert_eq!(Some(&now.track), g2.rule.track.as_ref());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -684,7 +684,7 @@ fn the_train_library_and_the_input_files_are_bounded() {
 
 /// The estimate counts what `assess` does (`docs/limits.md`, "What the estimate counts"), on
 /// the shipped seed study: the run count by hand — 3 bridges × 6 tracks × (its speeds + 12
-/// bisection probes) × 10 seeds, plus 2 solution-check cases × up to 4 re-runs (dt/2, h/2, dt/4, h/4) × 10 seeds per
+/// bisection probes) × 10 seeds, plus 2 solution-check cases × up to 4 re-runs (dt/2, h/2, dt/4, h/4) × up to 4 rounds × 10 seeds per
 /// bridge —, the lead-in (its 60 m fade and 3 s of travel) and the divisor k in the longest run's steps (by hand from
 /// `solver::run_steps`), and the terms that scale: halving dt_max at the same divisor rule
 /// cannot shorten the longest run, and turning the solution check off removes its runs.
@@ -701,7 +701,8 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
     let e = bounds::estimate(&size, &structures, Concurrency::Sweep { threads: 2 });
     let speeds: usize = structures.iter().map(|s| s.speeds_m_per_s.len()).sum();
     let bridges = outline.bridges.len();
-    let runs = (speeds + structures.len() * 12) * size.seeds + bridges * 2 * 4 * size.seeds;
+    let runs = (speeds + structures.len() * 12) * size.seeds
+        + bridges * 2 * bounds::MAX_CHECK_ROUNDS * 4 * size.seeds;
     assert_eq!(e.runs, runs);
     // The longest run: the lowest speed of its structure, at the divisor of the highest
     // speed of the range (a probe may have it), four times that for a dt/4 re-run.
@@ -730,7 +731,10 @@ fn the_estimate_counts_seeds_probes_checks_divisors_and_the_lead_in() {
         ..size
     };
     let u = bounds::estimate(&unchecked, &structures, Concurrency::Sweep { threads: 2 });
-    assert_eq!(u.runs, runs - bridges * 2 * 4 * size.seeds);
+    assert_eq!(
+        u.runs,
+        runs - bridges * 2 * bounds::MAX_CHECK_ROUNDS * 4 * size.seeds
+    );
     assert!(u.longest.3 < e.longest.3 && u.shared_bytes < e.shared_bytes);
     let smooth = bounds::SweepSize {
         irregularity_lead_in: false,
