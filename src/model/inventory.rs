@@ -17,9 +17,9 @@ use toml::Spanned;
 
 use super::library::TrainLibrary;
 use super::{
-    Analysis, Axle, AxleLoads, Bridge, CoachParams, Inventory, LibraryUse, ReportMeta, Signoff,
-    SignoffEntry, SiteConditions, Sweep, TrackClass, TrackFoundationBasis, Train, TrainCoach,
-    Vehicle,
+    Analysis, Axle, AxleLoads, Bridge, Calibration, CalibrationMethod, CoachParams, Inventory,
+    LibraryUse, ReportMeta, Signoff, SignoffEntry, SiteConditions, Sweep, TrackClass,
+    TrackFoundationBasis, Train, TrainCoach, Vehicle,
 };
 use crate::bounds::{self, quote, Bound};
 use crate::error::{line_col, Error, InputError, Result};
@@ -156,6 +156,9 @@ struct RawBridge {
     fta_curve: Option<Spanned<String>>,
     governing_rule_sets: Option<Spanned<Vec<Spanned<String>>>>,
     informative_rule_sets: Option<Spanned<Vec<Spanned<String>>>>,
+    measured_frequency_hz: Option<Spanned<f64>>,
+    measured_damping_ratio: Option<Spanned<f64>>,
+    calibrate: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -1247,7 +1250,53 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
         )?,
         fta_curve: choice_opt(cx, &r.fta_curve, "fta_curve", &o, sel("fta_curve"))?,
     };
-    Ok(Bridge {
+    let measured_frequency_hz = opt(
+        &r.measured_frequency_hz,
+        "measured_frequency_hz",
+        0.1,
+        200.0,
+        "Hz",
+    )?;
+    let measured_damping_ratio = opt(
+        &r.measured_damping_ratio,
+        "measured_damping_ratio",
+        0.0,
+        0.2,
+        "(fraction of critical)",
+    )?;
+    let method = match choice_opt(
+        cx,
+        &r.calibrate,
+        "calibrate",
+        &o,
+        &["mass", "stiffness", "none"],
+    )?
+    .as_deref()
+    {
+        Some("mass") => CalibrationMethod::Mass,
+        Some("stiffness") => CalibrationMethod::Stiffness,
+        _ => CalibrationMethod::None,
+    };
+    if measured_frequency_hz.is_none() {
+        for (key, given) in [
+            ("calibrate", r.calibrate.as_ref().map(|s| s.span().start)),
+            (
+                "measured_damping_ratio",
+                r.measured_damping_ratio.as_ref().map(|s| s.span().start),
+            ),
+        ] {
+            if let Some(at) = given {
+                return Err(cx.err_at(
+                    Some(at),
+                    format!("{o}.{key}"),
+                    "needs measured_frequency_hz (Hz) of the same bridge: there is nothing to \
+                     calibrate to"
+                        .into(),
+                ));
+            }
+        }
+    }
+    let mut bridge = Bridge {
         name: r.name.clone(),
         line: r.line.clone(),
         chainage_km: opt(&r.chainage_km, "chainage_km", -1e5, 1e5, "km")?,
@@ -1302,7 +1351,28 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
         )?,
         element_length_m,
         id,
-    })
+        calibration: None,
+    };
+    if let Some(f) = measured_frequency_hz {
+        Calibration::apply(&mut bridge, f, measured_damping_ratio, method);
+        let (e, m) = (bridge.youngs_modulus_pa, bridge.mass_per_length_kg_per_m);
+        if !(1e8..=5e11).contains(&e) || !(10.0..=1e6).contains(&m) {
+            return Err(cx.err_at(
+                r.measured_frequency_hz.as_ref().map(|s| s.span().start),
+                format!("{o}.measured_frequency_hz"),
+                format!(
+                    "calibrating f1 from {:.4} Hz to {f} Hz takes E to {e:.4e} Pa and m to \
+                     {m:.4e} kg/m, outside their ranges (1e8–5e11 Pa, 10–1e6 kg/m): check the \
+                     measurement and the section",
+                    bridge
+                        .calibration
+                        .as_ref()
+                        .map_or(0.0, |c| c.given_frequency_hz)
+                ),
+            ));
+        }
+    }
+    Ok(bridge)
 }
 
 /// The element count of the beam the axles run on (the span, plus both approaches when the

@@ -387,6 +387,10 @@ pub struct Bridge {
     pub governing_rule_sets: Option<Vec<String>>,
     /// Rule sets shown for comparison on this bridge (`None`: `[assessment]`'s).
     pub informative_rule_sets: Option<Vec<String>>,
+    /// A measured first frequency and what was done with it (`measured_frequency_hz`,
+    /// `measured_damping_ratio`, `calibrate`); `None` without a measurement. The other fields
+    /// hold the model as calibrated.
+    pub calibration: Option<Calibration>,
 }
 
 impl Bridge {
@@ -394,6 +398,97 @@ impl Bridge {
     #[must_use]
     pub fn flexural_rigidity_n_m2(&self) -> f64 {
         self.youngs_modulus_pa * self.second_moment_m4
+    }
+
+    /// First bending frequency of the bare simply supported span, Hz: the closed form
+    /// `f1 = π/(2L²)·√(EI/m)` of a uniform Euler–Bernoulli beam (the model's finite elements
+    /// agree with it to about 1e-8 at 0.5 m elements; `tests/it/fe_frequencies.rs`).
+    #[must_use]
+    pub fn first_frequency_hz(&self) -> f64 {
+        std::f64::consts::PI / (2.0 * self.span_m * self.span_m)
+            * (self.flexural_rigidity_n_m2() / self.mass_per_length_kg_per_m).sqrt()
+    }
+}
+
+/// How a bridge's model is matched to its measured first frequency (`calibrate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CalibrationMethod {
+    /// The model is kept as given; the report compares it with the measurement.
+    None,
+    /// The mass per length is scaled by `(f1_model/f1_measured)²`: for a deck whose mass is
+    /// the uncertain input (ballast depth, surfacing, services).
+    Mass,
+    /// Young's modulus is scaled by `(f1_measured/f1_model)²` (so EI with it): for a deck
+    /// whose stiffness is the uncertain input (cracking, composite action, an equivalent
+    /// section).
+    Stiffness,
+}
+
+/// A measured first frequency and the calibration of the model to it. A uniform simply
+/// supported span has `f1 ∝ √(EI/m)`, so one factor on the mass or on E matches f1 exactly,
+/// and every other frequency follows it by the same ratio (`f_n ∝ n²` is unchanged). The
+/// frequency matched is the bare span's; the modelled track adds the rail (a few per cent of
+/// the deck's mass) on its foundation, which a measurement under the real track includes
+/// (`docs/model.md` §3).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Calibration {
+    /// Measured first frequency, Hz.
+    pub measured_frequency_hz: f64,
+    /// Measured damping ratio of mode 1, fraction of critical (used as the bridge's damping
+    /// ratio when the model is calibrated).
+    pub measured_damping_ratio: Option<f64>,
+    /// What was scaled.
+    pub method: CalibrationMethod,
+    /// f1 of the model as given, Hz ([`Bridge::first_frequency_hz`] before calibration).
+    pub given_frequency_hz: f64,
+    /// Young's modulus as given, Pa.
+    pub given_youngs_modulus_pa: f64,
+    /// Mass per length as given, kg/m.
+    pub given_mass_per_length_kg_per_m: f64,
+    /// Damping ratio as given, fraction of critical.
+    pub given_damping_ratio: f64,
+    /// The factor applied to the mass (`mass`) or to E (`stiffness`); 1 for `none`.
+    pub factor: f64,
+}
+
+impl Calibration {
+    /// Calibrates `bridge` to `measured_frequency_hz` by `method` (and to the measured
+    /// damping ratio when one is given and the model is calibrated), recording what it was.
+    pub fn apply(
+        bridge: &mut Bridge,
+        measured_frequency_hz: f64,
+        measured_damping_ratio: Option<f64>,
+        method: CalibrationMethod,
+    ) {
+        let given = bridge.first_frequency_hz();
+        let ratio2 = (measured_frequency_hz / given).powi(2);
+        let factor = match method {
+            CalibrationMethod::None => 1.0,
+            CalibrationMethod::Mass => 1.0 / ratio2,
+            CalibrationMethod::Stiffness => ratio2,
+        };
+        let record = Calibration {
+            measured_frequency_hz,
+            measured_damping_ratio,
+            method,
+            given_frequency_hz: given,
+            given_youngs_modulus_pa: bridge.youngs_modulus_pa,
+            given_mass_per_length_kg_per_m: bridge.mass_per_length_kg_per_m,
+            given_damping_ratio: bridge.damping_ratio,
+            factor,
+        };
+        match method {
+            CalibrationMethod::None => {}
+            CalibrationMethod::Mass => bridge.mass_per_length_kg_per_m *= factor,
+            CalibrationMethod::Stiffness => bridge.youngs_modulus_pa *= factor,
+        }
+        if method != CalibrationMethod::None {
+            if let Some(z) = measured_damping_ratio {
+                bridge.damping_ratio = z;
+            }
+        }
+        bridge.calibration = Some(record);
     }
 }
 

@@ -1082,6 +1082,60 @@ fn solution_row(c: &SolutionCheck) -> SolutionRow {
     }
 }
 
+/// The model against the measured first frequency, before and after calibration.
+fn calibration_text(c: &crate::model::Calibration, br: &crate::model::Bridge) -> String {
+    use crate::model::CalibrationMethod;
+    let gap = |f: f64| {
+        let pct = (f / c.measured_frequency_hz - 1.0) * 100.0;
+        // A gap that rounds to zero prints as +0.0, not −0.0.
+        format!("{:+.1} %", if pct.abs() < 0.05 { 0.0 } else { pct })
+    };
+    let mut t = format!(
+        "measured f1 {} Hz; the model as given {} Hz ({} against the measurement)",
+        sig(c.measured_frequency_hz),
+        sig(c.given_frequency_hz),
+        gap(c.given_frequency_hz)
+    );
+    let after = br.first_frequency_hz();
+    match c.method {
+        CalibrationMethod::None => {
+            t.push_str("; calibrate = none: the model is used as given");
+        }
+        CalibrationMethod::Mass => t.push_str(&format!(
+            "; calibrate = mass: mass per length × {} ({} → {} kg/m), model f1 now {} Hz ({})",
+            fixed(c.factor, 4),
+            sig(c.given_mass_per_length_kg_per_m),
+            sig(br.mass_per_length_kg_per_m),
+            sig(after),
+            gap(after)
+        )),
+        CalibrationMethod::Stiffness => t.push_str(&format!(
+            "; calibrate = stiffness: Young's modulus × {} ({} → {} GPa), model f1 now {} Hz ({})",
+            fixed(c.factor, 4),
+            sig(c.given_youngs_modulus_pa / 1e9),
+            sig(br.youngs_modulus_pa / 1e9),
+            sig(after),
+            gap(after)
+        )),
+    }
+    if let Some(z) = c.measured_damping_ratio {
+        t.push_str(&if c.method == CalibrationMethod::None {
+            format!(
+                "; measured damping ratio {} % (the model keeps {} %)",
+                sig(z * 100.0),
+                sig(c.given_damping_ratio * 100.0)
+            )
+        } else {
+            format!(
+                "; damping ratio {} % as given → {} % measured",
+                sig(c.given_damping_ratio * 100.0),
+                sig(z * 100.0)
+            )
+        });
+    }
+    t
+}
+
 /// "dt/2", "h/2" or the word as stored.
 fn used_label(used: &str) -> &str {
     match used {
@@ -1215,6 +1269,12 @@ pub(crate) fn bridge_section(
             "Damping ratio ζ (modes 1–2)",
             format!("{} %", sig(br.damping_ratio * 100.0)),
         ));
+        if let Some(c) = &br.calibration {
+            inputs.push(it(
+                "Calibration to the measured f1",
+                calibration_text(c, br),
+            ));
+        }
         inputs.push(it("Element length (m)", sig(br.element_length_m)));
         inputs.push(it("Track type", br.site.track_type.clone()));
     }
@@ -1729,6 +1789,42 @@ pub(crate) mod tests {
             used_value: if converged { 2.0 } else { 2.11 },
             runs: Vec::new(),
         }
+    }
+
+    /// The bridge page's calibration row: the measurement, the model before and after, the
+    /// factor and the damping, from a bridge calibrated as the inventory loader does it.
+    #[test]
+    fn the_calibration_row_shows_the_model_before_and_after() {
+        use crate::model::{Calibration, CalibrationMethod};
+        let inv = crate::model::inventory::parse(
+            std::path::Path::new("x.toml"),
+            "[[bridge]]\nid = \"B\"\nspan_m = 19.4\nyoungs_modulus_pa = 31.6e9\n\
+             second_moment_m4 = 1.198\nmass_per_length_kg_per_m = 6498\ndamping_ratio = 0.02\n",
+        )
+        .unwrap();
+        let mut b = inv.bridges[0].clone();
+        Calibration::apply(&mut b, 9.38, Some(0.015), CalibrationMethod::Mass);
+        let t = calibration_text(b.calibration.as_ref().unwrap(), &b);
+        assert!(
+            t.starts_with("measured f1 9.38 Hz; the model as given 10.07 Hz (+7.4 %"),
+            "{t}"
+        );
+        assert!(
+            t.contains("calibrate = mass: mass per length × 1.1534 (6498 → 7495 kg/m)"),
+            "{t}"
+        );
+        assert!(t.contains("model f1 now 9.38 Hz (+0.0 %)"), "{t}");
+        assert!(
+            t.ends_with("damping ratio 2 % as given → 1.5 % measured"),
+            "{t}"
+        );
+        let mut kept = inv.bridges[0].clone();
+        Calibration::apply(&mut kept, 9.38, None, CalibrationMethod::None);
+        let t = calibration_text(kept.calibration.as_ref().unwrap(), &kept);
+        assert!(
+            t.ends_with("calibrate = none: the model is used as given"),
+            "{t}"
+        );
     }
 
     #[test]

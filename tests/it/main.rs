@@ -4,6 +4,7 @@
 
 mod analytical;
 mod assess;
+mod calibration;
 mod cli;
 mod codes;
 mod common;
