@@ -297,10 +297,27 @@ impl Structure {
             }
         }
 
-        // Bare-span modes fix the Rayleigh coefficients (seed Eq. 9, modes 1 and 2).
-        let bare = modes::bridge_modes(bridge, 2)?;
-        let w1 = 2.0 * std::f64::consts::PI * bare.frequencies_hz[0];
-        let w2 = 2.0 * std::f64::consts::PI * bare.frequencies_hz[1];
+        // Bare-span modes fix the Rayleigh coefficients: modes 1 and 2 (seed Eq. 9), or f1
+        // and the deck filter's cut-off (the EN 1991-2 damping, `DampingFit::F1AndCutoff`).
+        // (Two modes for the seed fit, as always: a third would change the Lanczos subspace
+        // and with it the last bits of f1 and f2.)
+        let count = match bridge.damping_fit {
+            crate::model::DampingFit::Modes12 => 2,
+            crate::model::DampingFit::F1AndCutoff => 3,
+        };
+        let bare = modes::bridge_modes(bridge, count)?;
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let w1 = two_pi * bare.frequencies_hz[0];
+        let w2 = match bridge.damping_fit {
+            crate::model::DampingFit::Modes12 => two_pi * bare.frequencies_hz[1],
+            crate::model::DampingFit::F1AndCutoff => {
+                two_pi
+                    * crate::signal::deck::cutoff_hz(
+                        bare.frequencies_hz[0],
+                        Some(bare.frequencies_hz[2]),
+                    )?
+            }
+        };
         let rayleigh = Rayleigh::fit(bridge.damping_ratio, w1, w2);
 
         let mut mass = SymBand::zeros(n, bw);

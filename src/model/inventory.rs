@@ -139,7 +139,9 @@ struct RawBridge {
     youngs_modulus_pa: Spanned<f64>,
     second_moment_m4: Spanned<f64>,
     mass_per_length_kg_per_m: Spanned<f64>,
-    damping_ratio: Spanned<f64>,
+    damping_ratio: Option<Spanned<f64>>,
+    en1991_2_bridge_type: Option<Spanned<String>>,
+    en1991_2_additional_damping: Option<Spanned<bool>>,
     element_length_m: Option<Spanned<f64>>,
     line: Option<String>,
     chainage_km: Option<Spanned<f64>>,
@@ -473,8 +475,13 @@ fn parse_impl(
 
     let mut bridges = Vec::with_capacity(raw.bridges.len());
     let mut invalid = Vec::new();
+    let sweep_model = raw
+        .sweep
+        .as_ref()
+        .and_then(|s| s.get_ref().model.as_ref())
+        .map_or("coach", |m| m.get_ref().as_str());
     for (i, b) in raw.bridges.iter().enumerate() {
-        let checked = validate_bridge(&cx, i, b)
+        let checked = validate_bridge(&cx, i, b, sweep_model)
             .and_then(|bridge| {
                 check_elements(&cx, &bridge, b, &analysis, !raw.tracks.is_empty()).map(|()| bridge)
             })
@@ -1182,7 +1189,12 @@ fn validate_analysis(cx: &Ctx<'_>, raw: Option<&Spanned<RawAnalysis>>) -> Result
     Ok(a)
 }
 
-fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<Bridge> {
+fn validate_bridge(
+    cx: &Ctx<'_>,
+    i: usize,
+    raw: &Spanned<RawBridge>,
+    sweep_model: &str,
+) -> Result<Bridge> {
     let r = raw.get_ref();
     let owner0 = format!("bridge[{i}]");
     let id = cx.id(&r.id, &owner0)?;
@@ -1296,7 +1308,12 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
             }
         }
     }
+    let (damping_ratio, damping_fit, en_type, delta_zeta) =
+        damping(cx, r, &o, span_m, raw.span().start, sweep_model)?;
     let mut bridge = Bridge {
+        damping_fit,
+        en1991_2_bridge_type: en_type,
+        en1991_2_additional_damping_ratio: delta_zeta,
         name: r.name.clone(),
         line: r.line.clone(),
         chainage_km: opt(&r.chainage_km, "chainage_km", -1e5, 1e5, "km")?,
@@ -1341,14 +1358,7 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
             1e6,
             "kg/m",
         )?,
-        damping_ratio: cx.num(
-            &r.damping_ratio,
-            "damping_ratio",
-            &o,
-            0.0,
-            0.2,
-            "(fraction of critical)",
-        )?,
+        damping_ratio,
         element_length_m,
         id,
         calibration: None,
@@ -1373,6 +1383,104 @@ fn validate_bridge(cx: &Ctx<'_>, i: usize, raw: &Spanned<RawBridge>) -> Result<B
         }
     }
     Ok(bridge)
+}
+
+/// A bridge's damping: `damping_ratio` as given (Rayleigh at modes 1 and 2), or, with
+/// `en1991_2_bridge_type`, the EN 1991-2 Table 6.6 lower bound for its span (Rayleigh at f1
+/// and the deck filter's cut-off) plus, with `en1991_2_additional_damping = true`, the
+/// Fig. 6.15 Δζ (moving-force sweeps only). Exactly one of the two keys.
+#[allow(clippy::type_complexity)]
+fn damping(
+    cx: &Ctx<'_>,
+    r: &RawBridge,
+    o: &str,
+    span_m: f64,
+    table_at: usize,
+    sweep_model: &str,
+) -> Result<(
+    f64,
+    crate::model::DampingFit,
+    Option<crate::en1991_2::BridgeType>,
+    f64,
+)> {
+    use crate::en1991_2::{additional_damping_ratio, lower_bound_damping_ratio, BridgeType};
+    use crate::model::DampingFit;
+    let names: Vec<&str> = BridgeType::ALL.iter().map(|t| t.name()).collect();
+    match (&r.damping_ratio, &r.en1991_2_bridge_type) {
+        (Some(d), None) => {
+            if let Some(a) = &r.en1991_2_additional_damping {
+                return Err(cx.err_at(
+                    Some(a.span().start),
+                    format!("{o}.en1991_2_additional_damping"),
+                    "applies to the EN 1991-2 Table 6.6 damping: give en1991_2_bridge_type \
+                     instead of damping_ratio"
+                        .into(),
+                ));
+            }
+            Ok((
+                cx.num(d, "damping_ratio", o, 0.0, 0.2, "(fraction of critical)")?,
+                DampingFit::Modes12,
+                None,
+                0.0,
+            ))
+        }
+        (None, Some(t)) => {
+            let Some(ty) = BridgeType::from_name(t.get_ref()) else {
+                return Err(cx.err_at(
+                    Some(t.span().start),
+                    format!("{o}.en1991_2_bridge_type"),
+                    format!("expected one of {names:?}, got {}", quote(t.get_ref())),
+                ));
+            };
+            let zeta = lower_bound_damping_ratio(ty, span_m).map_err(|e| {
+                cx.err_at(
+                    Some(t.span().start),
+                    format!("{o}.en1991_2_bridge_type"),
+                    e.to_string(),
+                )
+            })?;
+            let delta = match &r.en1991_2_additional_damping {
+                Some(a) if *a.get_ref() => {
+                    if sweep_model != "moving-force" {
+                        return Err(cx.err_at(
+                            Some(a.span().start),
+                            format!("{o}.en1991_2_additional_damping"),
+                            format!(
+                                "Δζ (EN 1991-2 Fig. 6.15) stands in for the vehicle–bridge \
+                                 interaction a moving-force analysis leaves out; [sweep] model \
+                                 = {sweep_model:?} models the interaction: remove the key or \
+                                 use model = \"moving-force\""
+                            ),
+                        ));
+                    }
+                    additional_damping_ratio(span_m).map_err(|e| {
+                        cx.err_at(
+                            Some(a.span().start),
+                            format!("{o}.en1991_2_additional_damping"),
+                            e.to_string(),
+                        )
+                    })?
+                }
+                _ => 0.0,
+            };
+            Ok((zeta + delta, DampingFit::F1AndCutoff, Some(ty), delta))
+        }
+        (Some(d), Some(_)) => Err(cx.err_at(
+            Some(d.span().start),
+            format!("{o}.damping_ratio"),
+            "give damping_ratio or en1991_2_bridge_type (which sets the EN 1991-2 Table 6.6 \
+             lower bound), not both"
+                .into(),
+        )),
+        (None, None) => Err(cx.err_at(
+            Some(table_at),
+            format!("{o}.damping_ratio"),
+            format!(
+                "missing: give damping_ratio (fraction of critical) or en1991_2_bridge_type \
+                 (one of {names:?}, for the EN 1991-2 Table 6.6 lower bound)"
+            ),
+        )),
+    }
 }
 
 /// The element count of the beam the axles run on (the span, plus both approaches when the

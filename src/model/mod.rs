@@ -367,8 +367,17 @@ pub struct Bridge {
     pub second_moment_m4: f64,
     /// Mass per unit length, kg/m.
     pub mass_per_length_kg_per_m: f64,
-    /// Damping ratio of modes 1 and 2 (Rayleigh damping), fraction of critical.
+    /// Damping ratio (Rayleigh damping, at the two frequencies of `damping_fit`), fraction of
+    /// critical: `damping_ratio` as given, or the EN 1991-2 Table 6.6 lower bound of
+    /// `en1991_2_bridge_type` (+ Δζ where asked).
     pub damping_ratio: f64,
+    /// Where the Rayleigh damping is fitted.
+    pub damping_fit: DampingFit,
+    /// The EN 1991-2 Table 6.6 bridge type that set `damping_ratio`, if it did.
+    pub en1991_2_bridge_type: Option<crate::en1991_2::BridgeType>,
+    /// The EN 1991-2 Fig. 6.15 additional damping Δζ included in `damping_ratio` (0 unless
+    /// asked), fraction of critical.
+    pub en1991_2_additional_damping_ratio: f64,
     /// Target finite-element length, m (the count is the nearest integer).
     pub element_length_m: f64,
     /// Line the bridge is on.
@@ -408,6 +417,21 @@ impl Bridge {
         std::f64::consts::PI / (2.0 * self.span_m * self.span_m)
             * (self.flexural_rigidity_n_m2() / self.mass_per_length_kg_per_m).sqrt()
     }
+}
+
+/// The two frequencies at which the Rayleigh damping `C = α·M + β·K` takes the bridge's
+/// damping ratio (between them the ratio is lower, outside higher).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingFit {
+    /// Modes 1 and 2 of the bare span (seed Eq. 9).
+    #[default]
+    Modes12,
+    /// f1 and the highest frequency the assessment considers, the EN 1990 A2 deck filter's
+    /// cut-off max(30 Hz, 1.5·f1, f3): EN 1991-2 §6.4.6.3.1 asks for the Table 6.6 ζ in every
+    /// mode up to that frequency, and Rayleigh at these two gives ζ at both and less between
+    /// (so never more than the code's lower bound inside the range considered).
+    F1AndCutoff,
 }
 
 /// How a bridge's model is matched to its measured first frequency (`calibrate`).

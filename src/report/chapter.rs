@@ -1265,10 +1265,30 @@ pub(crate) fn bridge_section(
             "Mass per length m (kg/m)",
             sig(br.mass_per_length_kg_per_m),
         ));
-        inputs.push(it(
-            "Damping ratio ζ (modes 1–2)",
-            format!("{} %", sig(br.damping_ratio * 100.0)),
-        ));
+        inputs.push(match br.en1991_2_bridge_type {
+            None => it(
+                "Damping ratio ζ (modes 1–2)",
+                format!("{} %", sig(br.damping_ratio * 100.0)),
+            ),
+            Some(t) => it(
+                "Damping ratio ζ (f1 and the deck filter's cut-off)",
+                format!(
+                    "{} % — EN 1991-2 Table 6.6 lower bound for {} at L = {} m{}; the same ζ at \
+                     f1 and at the highest frequency considered, less between (Rayleigh)",
+                    sig(br.damping_ratio * 100.0),
+                    t.name().replace('_', " "),
+                    fixed(br.span_m, 2),
+                    if br.en1991_2_additional_damping_ratio > 0.0 {
+                        format!(
+                            ", including Δζ = {} % (Fig. 6.15, moving forces)",
+                            sig(br.en1991_2_additional_damping_ratio * 100.0)
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+            ),
+        });
         if let Some(c) = &br.calibration {
             inputs.push(it(
                 "Calibration to the measured f1",

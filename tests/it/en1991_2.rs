@@ -117,3 +117,105 @@ fn table_6_4_universal_trains_and_hslm_b() {
     assert!(hslm_b(7.0).is_err());
     assert!(hslm_b(0.0).is_err());
 }
+
+/// An inventory bridge given `en1991_2_bridge_type` instead of `damping_ratio` (issue 28
+/// item 2): its damping is the Table 6.6 lower bound for its span (the hand values above),
+/// plus Δζ where asked (moving forces only), and its Rayleigh damping takes that ratio at f1 and
+/// at the highest frequency considered, the deck filter's cut-off max(30 Hz, 1.5·f1, f3), and
+/// less between them. Tolerance 1e-12 (the Rayleigh pair solves two equations exactly).
+#[test]
+fn an_en_bridge_type_sets_table_6_6_damping_at_f1_and_the_cut_off() {
+    use spancheck::fe::Structure;
+    use spancheck::model::inventory::parse;
+    use spancheck::model::DampingFit;
+    use std::path::Path;
+    let src = |span: f64, ty: &str, extra: &str| {
+        format!(
+            "[sweep]\n{extra}\n[[bridge]]\nid = \"E\"\nspan_m = {span}\nyoungs_modulus_pa = 34e9\n\
+             second_moment_m4 = 0.8\nmass_per_length_kg_per_m = 9000\nen1991_2_bridge_type = \"{ty}\"\n"
+        )
+    };
+    let b = parse(Path::new("en.toml"), &src(15.0, "prestressed_concrete", ""))
+        .unwrap()
+        .bridges
+        .remove(0);
+    assert!(
+        (b.damping_ratio - 0.0135).abs() < 1e-12,
+        "{}",
+        b.damping_ratio
+    );
+    assert_eq!(b.damping_fit, DampingFit::F1AndCutoff);
+    assert_eq!(
+        b.en1991_2_bridge_type,
+        Some(BridgeType::PrestressedConcrete)
+    );
+    let s = Structure::bridge_only(&b).unwrap();
+    let f = spancheck::fe::modes::bridge_modes(&b, 3)
+        .unwrap()
+        .frequencies_hz;
+    let cut = 30f64.max(1.5 * f[0]).max(f[2]);
+    let w = |hz: f64| 2.0 * std::f64::consts::PI * hz;
+    for hz in [f[0], cut] {
+        let z = s.rayleigh.ratio_at(w(hz));
+        assert!((z - 0.0135).abs() < 1e-12, "ζ({hz} Hz) = {z}");
+    }
+    let between = s.rayleigh.ratio_at(w((f[0] * cut).sqrt()));
+    assert!(between < 0.0135, "ζ between f1 and the cut-off: {between}");
+
+    // Δζ with moving forces: steel/composite 10 m, 1.75 % + 0.328877 %.
+    let b = parse(
+        Path::new("en.toml"),
+        &(src(10.0, "steel_composite", "model = \"moving-force\"")
+            + "en1991_2_additional_damping = true\n"),
+    )
+    .unwrap()
+    .bridges
+    .remove(0);
+    assert!(
+        (b.damping_ratio - (0.0175 + 0.00328877)).abs() < 1e-8,
+        "{}",
+        b.damping_ratio
+    );
+    assert!((b.en1991_2_additional_damping_ratio - 0.00328877).abs() < 1e-8);
+}
+
+/// The damping keys' errors name file, line and key.
+#[test]
+fn en_damping_errors_name_the_key() {
+    use spancheck::model::inventory::parse;
+    use std::path::Path;
+    let base = "[[bridge]]\nid = \"E\"\nspan_m = 15\nyoungs_modulus_pa = 34e9\n\
+                second_moment_m4 = 0.8\nmass_per_length_kg_per_m = 9000\n";
+    for (extra, key, what) in [
+        ("", "damping_ratio", "missing"),
+        (
+            "damping_ratio = 0.02\nen1991_2_bridge_type = \"steel_composite\"\n",
+            "damping_ratio",
+            "not both",
+        ),
+        (
+            "en1991_2_bridge_type = \"timber\"\n",
+            "en1991_2_bridge_type",
+            "expected one of",
+        ),
+        (
+            "en1991_2_bridge_type = \"steel_composite\"\nen1991_2_additional_damping = true\n",
+            "en1991_2_additional_damping",
+            "moving-force",
+        ),
+        (
+            "damping_ratio = 0.02\nen1991_2_additional_damping = true\n",
+            "en1991_2_additional_damping",
+            "give en1991_2_bridge_type",
+        ),
+    ] {
+        let e = parse(Path::new("en.toml"), &format!("{base}{extra}"))
+            .err()
+            .unwrap_or_else(|| panic!("{extra}: accepted"))
+            .to_string();
+        assert!(
+            e.starts_with("en.toml:") && e.contains(key) && e.contains(what),
+            "{extra}: {e}"
+        );
+    }
+}

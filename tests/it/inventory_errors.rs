@@ -68,9 +68,20 @@ fn wrong_type_is_an_error_with_position() {
 
 #[test]
 fn missing_key_is_named() {
+    let src = GOOD_BRIDGE.replace("mass_per_length_kg_per_m = 6500\n", "");
+    let e = err(&src);
+    assert!(
+        e.contains("missing field `mass_per_length_kg_per_m`"),
+        "{e}"
+    );
+    // The damping may come from either of two keys; its absence names both.
     let src = GOOD_BRIDGE.replace("damping_ratio = 0.02\n", "");
     let e = err(&src);
-    assert!(e.contains("missing field `damping_ratio`"), "{e}");
+    assert!(
+        e.contains("bridges/test.toml:2:1: bridge \"B1\".damping_ratio: missing")
+            && e.contains("en1991_2_bridge_type"),
+        "{e}"
+    );
 }
 
 #[test]
