@@ -211,8 +211,9 @@
   ]
   #if b.solution_check.len() > 0 [
     === Solution check
+    #set text(8pt)
     #table(
-      columns: (auto, 1fr, auto, auto, auto, auto, auto, auto, 1fr),
+      columns: (auto, 1fr, auto, auto, auto, auto, 1fr, auto, 1.3fr),
       align: (left, left, left, right, right, right, right, right, left),
       table.header([*Case*], [*Speed, track*], [*Quantity*], [*Assessed*], [*dt/2 (Δ)*], [*h/2 (Δ)*], [*Second refinement (Δ)*], [*Tol. %*], [*Outcome*]),
       ..b.solution_check.map(r => (r.case, [#r.at \ #text(fill: muted, r.resolution)], r.quantity, r.base, r.half_dt, r.half_h, r.finer, r.tolerance,
