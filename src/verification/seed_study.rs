@@ -1318,10 +1318,9 @@ pub fn generate(
         "Our Wz carries two flags of the inputs: the carbody pitch inertia of Table 1 as \
          printed (about 40× below a uniform carbody's, docs/model.md §4.2) and the FRA PSD \
          sidedness (docs/model.md §7); it is taken per coach over its window on the bridge \
-         ± 20 m (docs/model.md §10), while the paper's window is not stated, and the carbody's \
-         memory of where the modelled track begins still moves it by a few per cent \
-         (docs/model.md §13.8). Absolute Wz values are therefore the least comparable numbers \
-         of this document.\n"
+         ± 20 m (docs/model.md §10), while the paper's window is not stated, and how much \
+         track is modelled still moves it by up to 2.4 % (docs/model.md §13.8). Absolute Wz \
+         values are therefore the least comparable numbers of this document.\n"
     );
 
     // ---- 8. R1–R6 ----------------------------------------------------------------------------

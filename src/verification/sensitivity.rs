@@ -636,8 +636,10 @@ impl Study {
              absolute (I itself is a relative quantity). † marks a run in which a wheel lost \
              contact (the bilateral contact makes what follows unphysical; docs/model.md §5). \
              Wz and the other comfort metrics are taken per coach over its window on the \
-             bridge ± 20 m (docs/model.md §10); the approach length still moves them through \
-             the carbody's memory of where the modelled track begins (docs/model.md §13.8). \
+             bridge ± 20 m (docs/model.md §10); since the ends of the modelled track are \
+             hidden from the vehicles and the lead-in is tied to the carbody's settling time \
+             (docs/model.md §6, §7), the approach length moves Wz by at most 2.4 % over 72 \
+             cases, under 2 % in 70 of them (docs/model.md §13.8). \
              Each variant runs at the baseline's speeds, not at its own resonance.\n"
         );
 
