@@ -1503,42 +1503,7 @@ pub fn assess(
                 let refined_converged = converged
                     || ((within(rd) || (quarter_dt.is_some() && within(rd2)))
                         && (within(rh) || (quarter_h.is_some() && within(rh2))));
-                if !converged {
-                    // The refined value replaces the assessed one at this speed and track.
-                    let at: Vec<&RunResult> =
-                        runs[bi].iter().filter(|r| r.speed_m_per_s == v).collect();
-                    let irregular = at.iter().any(|r| r.seed.is_some());
-                    let (mut quantities, spectrum) =
-                        characteristic_values(&at, tracks, plan.statistic, irregular);
-                    let others = tracks
-                        .iter()
-                        .filter(|t| *t != track)
-                        .filter_map(|t| {
-                            let rs: Vec<&RunResult> =
-                                at.iter().copied().filter(|r| &r.track == t).collect();
-                            characteristic_of(&rs, t, q, plan.statistic).map(|x| (x, t.clone()))
-                        })
-                        .fold(None::<(f64, String)>, |a, b| match a {
-                            Some(a) if a.0 >= b.0 => Some(a),
-                            _ => Some(b),
-                        });
-                    if let Some(c) = quantities.iter_mut().find(|c| c.quantity == q) {
-                        match others {
-                            Some((x, t)) if x > used_value => {
-                                c.value = x;
-                                c.track = t;
-                            }
-                            _ => {
-                                c.value = used_value;
-                                c.track = track.clone();
-                            }
-                        }
-                    }
-                    let row = evaluate_row(p, v, &at, quantities, spectrum)?;
-                    if let Some(slot) = tables[bi].iter_mut().find(|s| s.speed_m_per_s == v) {
-                        *slot = row;
-                    }
-                }
+                let rebuild = !converged;
                 let mut all_runs = dt1;
                 all_runs.extend(h1);
                 all_runs.extend(dt2.unwrap_or_default());
@@ -1566,6 +1531,45 @@ pub fn assess(
                     used_value,
                     runs: all_runs,
                 });
+                if rebuild {
+                    // The refined value replaces the assessed one at this speed and track,
+                    // together with every other check's at this speed (of earlier rounds too,
+                    // which a row rebuilt from the runs alone would undo).
+                    let at: Vec<&RunResult> =
+                        runs[bi].iter().filter(|r| r.speed_m_per_s == v).collect();
+                    let irregular = at.iter().any(|r| r.seed.is_some());
+                    let (mut quantities, spectrum) =
+                        characteristic_values(&at, tracks, plan.statistic, irregular);
+                    for c in &mut quantities {
+                        let refined: Vec<(&str, f64)> = checks[bi]
+                            .iter()
+                            .filter(|x| x.speed_m_per_s == v && x.quantity == c.quantity)
+                            .map(|x| (x.track.as_str(), x.used_value))
+                            .collect();
+                        if refined.is_empty() {
+                            continue;
+                        }
+                        let per_track: Vec<(&str, Option<f64>)> = tracks
+                            .iter()
+                            .map(|t| {
+                                let rs: Vec<&RunResult> =
+                                    at.iter().copied().filter(|r| &r.track == t).collect();
+                                (
+                                    t.as_str(),
+                                    characteristic_of(&rs, t, c.quantity, plan.statistic),
+                                )
+                            })
+                            .collect();
+                        if let Some((x, t)) = with_refined(&per_track, &refined) {
+                            c.value = x;
+                            c.track = t.to_string();
+                        }
+                    }
+                    let row = evaluate_row(p, v, &at, quantities, spectrum)?;
+                    if let Some(slot) = tables[bi].iter_mut().find(|s| s.speed_m_per_s == v) {
+                        *slot = row;
+                    }
+                }
             }
         }
         // The labels as the final tables decide: a case checked in an earlier round that no
@@ -2002,6 +2006,28 @@ fn check_cases(
         push("proposed", w.speed_m_per_s, &rule);
     }
     out
+}
+
+/// The largest value of a quantity over the track classes at one speed, and its track, where
+/// the solution check has replaced some of them: `per_track` the assessed characteristic
+/// values (track, value), `refined` the checked tracks' values used in the verdict. A checked
+/// track counts with its refined value only, every other with its assessed one; on a tie the
+/// refined value and then the earlier track win.
+fn with_refined<'t>(
+    per_track: &[(&'t str, Option<f64>)],
+    refined: &[(&'t str, f64)],
+) -> Option<(f64, &'t str)> {
+    let checked = refined.iter().map(|&(t, x)| (x, t));
+    let others = per_track
+        .iter()
+        .filter(|(t, _)| !refined.iter().any(|(r, _)| r == t))
+        .filter_map(|&(t, x)| x.map(|x| (x, t)));
+    checked
+        .chain(others)
+        .fold(None, |best: Option<(f64, &str)>, (x, t)| match best {
+            Some(b) if b.0 >= x => Some(b),
+            _ => Some((x, t)),
+        })
 }
 
 /// The characteristic value of quantity `q` over the credible runs of one track class (as
@@ -2952,6 +2978,28 @@ fn run_cost(s: &Structure, axle_spread_m: f64, v: f64, dt_s: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::solver::Stats;
+
+    /// The seed study's IR-19.4 proposed case (142.2 km/h, deck acceleration): round 1
+    /// refined R6 (1.529 → 0.997 m/s²), round 2 the then-worst R5 (1.517 → 0.994). The value
+    /// at that speed is R6's refined one; rebuilding the row from R5's check alone put R6's
+    /// assessed 1.529 back (found in the seed study's results.json).
+    #[test]
+    fn every_refined_track_keeps_its_refined_value() {
+        let per_track = [("R1", Some(0.9)), ("R5", Some(1.517)), ("R6", Some(1.529))];
+        let both = [("R6", 0.997), ("R5", 0.994)];
+        assert_eq!(with_refined(&per_track, &both), Some((0.997, "R6")));
+        // An unchecked track above the refined values sets the value.
+        let higher = [("R1", Some(1.1)), ("R5", Some(1.517)), ("R6", Some(1.529))];
+        assert_eq!(with_refined(&higher, &both), Some((1.1, "R1")));
+        let one = [("R6", 0.997)];
+        assert_eq!(with_refined(&per_track, &one), Some((1.517, "R5")));
+        // A refined value that ties an assessed one keeps its own track.
+        assert_eq!(
+            with_refined(&per_track, &[("R6", 1.517)]),
+            Some((1.517, "R6"))
+        );
+        assert_eq!(with_refined(&[("R2", None)], &[]), None);
+    }
 
     /// The schedule is a permutation of the grid, longest first, ties in grid order (so it
     /// does not depend on the sort's stability or on the thread count).

@@ -450,6 +450,25 @@ fn the_governing_number_is_the_checked_one() {
             .map(|c| format!("{} {} m/s {} {}", c.case, c.speed_m_per_s, c.track, c.used))
             .collect();
         eprintln!("{}: {labels:?}", b.id);
+        // Where the value at a checked speed comes from a checked track, it is that check's
+        // value used (a later round's row must not put an assessed value back).
+        for c in &b.solution_check {
+            let s = b
+                .speeds
+                .iter()
+                .find(|s| s.speed_m_per_s == c.speed_m_per_s)
+                .unwrap();
+            let q = s
+                .quantities
+                .iter()
+                .find(|x| x.quantity == c.quantity)
+                .unwrap();
+            if let Some(k) = b.solution_check.iter().find(|k| {
+                k.speed_m_per_s == c.speed_m_per_s && k.quantity == c.quantity && k.track == q.track
+            }) {
+                assert_eq!(q.value, k.used_value, "{} at {} m/s", b.id, c.speed_m_per_s);
+            }
+        }
         let Some(g) = b.governing.as_ref() else {
             continue;
         };
