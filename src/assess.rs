@@ -350,6 +350,16 @@ pub struct SolutionCheck {
     pub runs: Vec<RunResult>,
 }
 
+impl SolutionCheck {
+    /// Whether the value used is settled: converged at the first refinement, or settled by
+    /// the second. Read through this rather than `refined_converged` alone, which a results
+    /// file written before the second level lacks (it then reads as false).
+    #[must_use]
+    pub fn settled(&self) -> bool {
+        self.converged || self.refined_converged
+    }
+}
+
 /// Who governs a bridge and what the inventory asks of it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Jurisdiction {

@@ -298,26 +298,25 @@ impl Structure {
         }
 
         // Bare-span modes fix the Rayleigh coefficients: modes 1 and 2 (seed Eq. 9), or f1
-        // and the deck filter's cut-off (the EN 1991-2 damping, `DampingFit::F1AndCutoff`).
-        // (Two modes for the seed fit, as always: a third would change the Lanczos subspace
-        // and with it the last bits of f1 and f2.)
-        let count = match bridge.damping_fit {
-            crate::model::DampingFit::Modes12 => 2,
-            crate::model::DampingFit::F1AndCutoff => 3,
-        };
-        let bare = modes::bridge_modes(bridge, count)?;
+        // and the deck filter's cut-off (the EN 1991-2 damping, `DampingFit::F1AndCutoff`;
+        // only then a third mode, which would otherwise change the Lanczos subspace and with
+        // it the last bits of f1 and f2).
         let two_pi = 2.0 * std::f64::consts::PI;
-        let w1 = two_pi * bare.frequencies_hz[0];
-        let w2 = match bridge.damping_fit {
-            crate::model::DampingFit::Modes12 => two_pi * bare.frequencies_hz[1],
+        let (bare, f_second) = match bridge.damping_fit {
+            crate::model::DampingFit::Modes12 => {
+                let bare = modes::bridge_modes(bridge, 2)?;
+                let f2 = bare.frequencies_hz[1];
+                (bare, f2)
+            }
             crate::model::DampingFit::F1AndCutoff => {
-                two_pi
-                    * crate::signal::deck::cutoff_hz(
-                        bare.frequencies_hz[0],
-                        Some(bare.frequencies_hz[2]),
-                    )?
+                let bare = modes::bridge_modes(bridge, 3)?;
+                let f = &bare.frequencies_hz;
+                let cut = crate::signal::deck::cutoff_hz(f[0], Some(f[2]))?;
+                (bare, cut)
             }
         };
+        let w1 = two_pi * bare.frequencies_hz[0];
+        let w2 = two_pi * f_second;
         let rayleigh = Rayleigh::fit(bridge.damping_ratio, w1, w2);
 
         let mut mass = SymBand::zeros(n, bw);

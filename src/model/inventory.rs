@@ -1189,6 +1189,13 @@ fn validate_analysis(cx: &Ctx<'_>, raw: Option<&Spanned<RawAnalysis>>) -> Result
     Ok(a)
 }
 
+/// Accepted range of a bridge's Young's modulus, Pa (timber to steel with margin), as given
+/// and after calibration.
+const YOUNGS_MODULUS_PA: (f64, f64) = (1e8, 5e11);
+
+/// Accepted range of a bridge's mass per length, kg/m, as given and after calibration.
+const MASS_PER_LENGTH_KG_PER_M: (f64, f64) = (10.0, 1e6);
+
 fn validate_bridge(
     cx: &Ctx<'_>,
     i: usize,
@@ -1338,8 +1345,8 @@ fn validate_bridge(
             &r.youngs_modulus_pa,
             "youngs_modulus_pa",
             &o,
-            1e8,
-            5e11,
+            YOUNGS_MODULUS_PA.0,
+            YOUNGS_MODULUS_PA.1,
             "Pa",
         )?,
         second_moment_m4: cx.num(
@@ -1354,8 +1361,8 @@ fn validate_bridge(
             &r.mass_per_length_kg_per_m,
             "mass_per_length_kg_per_m",
             &o,
-            10.0,
-            1e6,
+            MASS_PER_LENGTH_KG_PER_M.0,
+            MASS_PER_LENGTH_KG_PER_M.1,
             "kg/m",
         )?,
         damping_ratio,
@@ -1366,14 +1373,17 @@ fn validate_bridge(
     if let Some(f) = measured_frequency_hz {
         Calibration::apply(&mut bridge, f, measured_damping_ratio, method);
         let (e, m) = (bridge.youngs_modulus_pa, bridge.mass_per_length_kg_per_m);
-        if !(1e8..=5e11).contains(&e) || !(10.0..=1e6).contains(&m) {
+        let within = |x: f64, (lo, hi): (f64, f64)| (lo..=hi).contains(&x);
+        if !within(e, YOUNGS_MODULUS_PA) || !within(m, MASS_PER_LENGTH_KG_PER_M) {
+            let (e_lo, e_hi) = YOUNGS_MODULUS_PA;
+            let (m_lo, m_hi) = MASS_PER_LENGTH_KG_PER_M;
             return Err(cx.err_at(
                 r.measured_frequency_hz.as_ref().map(|s| s.span().start),
                 format!("{o}.measured_frequency_hz"),
                 format!(
                     "calibrating f1 from {:.4} Hz to {f} Hz takes E to {e:.4e} Pa and m to \
-                     {m:.4e} kg/m, outside their ranges (1e8–5e11 Pa, 10–1e6 kg/m): check the \
-                     measurement and the section",
+                     {m:.4e} kg/m, outside their ranges ({e_lo:e}–{e_hi:e} Pa, \
+                     {m_lo}–{m_hi:e} kg/m): check the measurement and the section",
                     bridge
                         .calibration
                         .as_ref()

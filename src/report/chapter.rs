@@ -864,7 +864,7 @@ fn finer_text(c: &SolutionCheck, pct: impl Fn(Option<f64>) -> String) -> Option<
 /// Whether the value used is settled, in words, for a check that did not converge at the
 /// first refinement.
 fn settled_text(c: &SolutionCheck) -> &'static str {
-    if c.refined_converged {
+    if c.settled() {
         "the second refinement changed it by no more than the tolerance"
     } else {
         "NOT settled by the second refinement either: treat the verdict as undecided"
@@ -1071,7 +1071,7 @@ fn solution_row(c: &SolutionCheck) -> SolutionRow {
                 "NOT converged: the {} value {} is used; {}",
                 used_label(&c.used),
                 sig(c.used_value),
-                if c.refined_converged {
+                if c.settled() {
                     "settled at the second refinement"
                 } else {
                     "NOT settled at the second refinement"

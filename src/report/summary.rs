@@ -541,7 +541,7 @@ pub(crate) fn executive_summary(
             .collect();
         let unsettled: Vec<String> = checked
             .iter()
-            .filter(|b| b.solution_check.iter().any(|c| !c.refined_converged))
+            .filter(|b| b.solution_check.iter().any(|c| !c.settled()))
             .map(|b| b.id.clone())
             .collect();
         let tol = checked[0].solution_check[0].tolerance;

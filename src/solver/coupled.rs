@@ -418,6 +418,20 @@ impl<'a> CoupledSystem<'a> {
         Ok(sys)
     }
 
+    /// How far wheel `wi`'s contact point at `x` is lowered, m, and its slope
+    /// ([`TrackStart::offset`] times the wheel's load); zero without a table.
+    #[inline(always)]
+    fn lowering(&self, wi: usize, x: f64) -> (f64, f64) {
+        match &self.track_start {
+            Some(ts) => {
+                let p = self.track_start_loads_n[wi];
+                let (c0, c1) = ts.offset(x);
+                (p * c0, p * c1)
+            }
+            None => (0.0, 0.0),
+        }
+    }
+
     /// The table that hides the ends of the modelled track from the vehicles, where there is
     /// one ([`TrackStart`]).
     #[must_use]
@@ -979,11 +993,7 @@ impl<'a> CoupledSystem<'a> {
         let mut f = vec![0.0; consist.n_dof];
         for (wi, w) in consist.wheels.iter().enumerate() {
             let x = front_x_m - w.offset_m;
-            let lowered = self
-                .track_start
-                .as_ref()
-                .map_or(0.0, |ts| self.track_start_loads_n[wi] * ts.offset(x).0);
-            let z = -profile.at(x).z_m + lowered;
+            let z = -profile.at(x).z_m + self.lowering(wi, x).0;
             f[w.dof] += w.stiffness_n_per_m * z;
         }
         let mut q = vec![0.0; consist.n_dof];
@@ -1032,18 +1042,13 @@ impl<'a> CoupledSystem<'a> {
             *x = inp.front_x_m - w.offset_m;
         }
         inp.profile.sample_into(&ws.x, &mut ws.samples);
-        if let Some(ts) = &self.track_start {
+        if self.track_start.is_some() {
             // Off the open track the contact point is lowered by the static deflection the
-            // open track would have there (`TrackStart`): elevation down, `r` up.
-            for ((pr, &x), &p) in ws
-                .samples
-                .iter_mut()
-                .zip(&ws.x)
-                .zip(&self.track_start_loads_n)
-            {
-                let (c0, c1) = ts.offset(x);
-                pr.z_m -= p * c0;
-                pr.slope -= p * c1;
+            // open track would have there: elevation down, `r` up.
+            for (wi, (pr, &x)) in ws.samples.iter_mut().zip(&ws.x).enumerate() {
+                let (c0, c1) = self.lowering(wi, x);
+                pr.z_m -= c0;
+                pr.slope -= c1;
             }
         }
         for (wi, w) in consist.wheels.iter().enumerate() {

@@ -156,8 +156,9 @@ pub const IRREGULARITY_LEAD_IN_M: f64 = 60.0;
 /// seconds; with the fade ending at a fixed distance, a comfort value depended on how much
 /// track was modelled and how fast the train ran (Wz moved by 3–6 % when the approach
 /// doubled, issue 24). After 3 s (≈ 3.7 decay times) the start has faded to a few per cent of
-/// itself; measured on IR-25.28, class 6, seed 1, 30–85 m/s: approach 30 → 60 → 120 m moves Wz
-/// by at most 0.7 % (test `wz_does_not_follow_the_modelled_approach`). The steps before the
+/// itself; measured on IR-25.28, R6, class 6, seeds 1 and 3, 30–85 m/s: approach 30 → 60 →
+/// 120 m moves Wz by at most 0.93 % (test `wz_does_not_follow_the_modelled_approach`), and over
+/// 72 cases of the three seed spans by at most 2.4 % (`docs/model.md` §13.8). The steps before the
 /// first wheel reaches the modelled track cost a fraction of a coupled step (the structure is
 /// at rest and unloaded; [`coupled::CoupledSystem`] advances the vehicles alone).
 pub const IRREGULARITY_SETTLE_S: f64 = 3.0;

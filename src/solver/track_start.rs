@@ -18,11 +18,13 @@
 //! `c_w(x) = P_w · G(x_ref)`            on the rigid ground beyond the far ends,
 //! `c_w(x) = 0`                         elsewhere (the open track and the bridge),
 //!
-//! where `P_w` is the wheel's static load and `G(x)` the static deflection of the modelled
+//! where `P_w` is the wheel's load (below) and `G(x)` the static deflection of the modelled
 //! track at `x` under a unit load at `x` (the diagonal of the static flexibility, from the
 //! structure's own stiffness matrix), tabulated every [`TABLE_STEP_M`] from each far end to
 //! `x_ref`, [`REFERENCE_BEYOND_M`] past the end of the transition, where `G` is that of the
-//! open track (within 0.1 %: the rail's influence decays as `e^(−βx)`, `β ≈ 1.4–1.7 /m`).
+//! open track (the stiffened zone's influence decays as `e^(−βx)`, `β ≈ 1.4–1.7 /m`; the
+//! lowering is within 0.2 % of Hetényi's closed form on R2, test
+//! `track_start::a_coach_enters_the_modelled_track_at_the_open_tracks_level`).
 //! The wheel's static path is then level from the rigid ground through the transition onto
 //! the open track. `c_w` is continuous (`G` is zero at the pinned end and equals `G(x_ref)` at
 //! `x_ref`) and piecewise linear between table points.
@@ -50,7 +52,7 @@ pub const TABLE_STEP_M: f64 = 0.05;
 pub const REFERENCE_BEYOND_M: f64 = 2.0;
 
 /// The per-unit-load lowering of a wheel's contact point at the two ends of the modelled
-/// track ([`TrackStart::offset`] scales it by the wheel's static load).
+/// track (scaled by the wheel's load of [`TrackStart::effective_loads_n`]).
 #[derive(Debug, Clone)]
 pub struct TrackStart {
     /// Entry end of the running beam, m.
@@ -93,24 +95,29 @@ impl TrackStart {
         let reach = (TRANSITION_LENGTH_M + REFERENCE_BEYOND_M).min(approach);
         let m = (reach / TABLE_STEP_M).floor() as usize;
         let step = if m == 0 { 0.0 } else { reach / m as f64 };
-        let mut x = vec![0.0; structure.n_dof];
-        let mut flexibility = |at: f64| -> f64 {
+        // The static deflection under a unit load at `at` (zero off the rail), in `u`.
+        let deflect = |at: f64, u: &mut Vec<f64>| -> bool {
+            u.clear();
+            u.resize(structure.n_dof, 0.0);
             let Some((e, xi)) = rail.locate(at) else {
-                return 0.0;
+                return false;
             };
             let sh = Shape::at(xi, rail.element_length(e));
-            let dofs = rail.element_dofs(e);
-            x.fill(0.0);
-            for (d, n) in dofs.iter().zip(sh.n) {
+            for (d, n) in rail.element_dofs(e).iter().zip(sh.n) {
                 if let Some(g) = d {
-                    x[*g] += n;
+                    u[*g] += n;
                 }
             }
-            k.solve_in_place(&mut x);
-            dofs.iter()
-                .zip(sh.n)
-                .map(|(d, n)| d.map_or(0.0, |g| n * x[g]))
-                .sum()
+            k.solve_in_place(u);
+            true
+        };
+        let mut u = Vec::new();
+        let mut flexibility = |at: f64| -> f64 {
+            if deflect(at, &mut u) {
+                rail.value_at(at, &u)
+            } else {
+                0.0
+            }
         };
         let mut table = |sign: f64, end: f64| -> Vec<f64> {
             let g: Vec<f64> = (0..=m)
@@ -124,18 +131,8 @@ impl TrackStart {
         // The influence line of a unit load at x_ref, read towards the bridge.
         let x_ref = xa + m as f64 * step;
         let mut influence = Vec::new();
-        if step > 0.0 {
-            let Some((e, xi)) = rail.locate(x_ref) else {
-                return Ok(None);
-            };
-            let sh = Shape::at(xi, rail.element_length(e));
-            let mut u = vec![0.0; structure.n_dof];
-            for (d, n) in rail.element_dofs(e).iter().zip(sh.n) {
-                if let Some(g) = d {
-                    u[*g] += n;
-                }
-            }
-            k.solve_in_place(&mut u);
+        let mut u = Vec::new();
+        if step > 0.0 && deflect(x_ref, &mut u) {
             let reach = NEIGHBOUR_REACH_M.min(0.0 - x_ref).max(0.0);
             let n = (reach / step).floor() as usize;
             influence = (0..=n)
@@ -164,16 +161,7 @@ impl TrackStart {
         if i0 <= 0.0 || self.step == 0.0 {
             return loads_n.to_vec();
         }
-        let last = self.influence.len() - 1;
-        let at = |d: f64| -> f64 {
-            let t = d.abs() / self.step;
-            if t >= last as f64 {
-                return 0.0;
-            }
-            let j = t.floor() as usize;
-            let f = t - j as f64;
-            self.influence[j] + f * (self.influence[j + 1] - self.influence[j])
-        };
+        let at = |d: f64| interpolate(&self.influence, self.step, d.abs()).0;
         offsets_m
             .iter()
             .map(|&xw| {
@@ -202,15 +190,8 @@ impl TrackStart {
         } else {
             (&self.exit, self.xb - x, -1.0)
         };
-        let last = table.len() - 1;
-        if self.step == 0.0 || s >= last as f64 * self.step {
-            return (0.0, 0.0);
-        }
-        let t = s / self.step;
-        let j = (t.floor() as usize).min(last - 1);
-        let f = t - j as f64;
-        let (a, b) = (table[j], table[j + 1]);
-        (a + f * (b - a), sign * (b - a) / self.step)
+        let (value, slope) = interpolate(table, self.step, s);
+        (value, sign * slope)
     }
 
     /// The table's reference deflection per newton at the entry, `G(x_ref)`, m/N: the static
@@ -219,4 +200,20 @@ impl TrackStart {
     pub fn open_track_flexibility_m_per_n(&self) -> f64 {
         self.entry[0]
     }
+}
+
+/// Linear interpolation of `table`, sampled every `step` from 0, at `s ≥ 0`: the value and
+/// its slope d/ds; zero from the last sample on (the lowering tables end at zero there, the
+/// influence line is taken as zero beyond its reach) and for an empty table or a zero step.
+#[inline(always)]
+fn interpolate(table: &[f64], step: f64, s: f64) -> (f64, f64) {
+    let last = table.len().saturating_sub(1);
+    if step == 0.0 || last == 0 || s >= last as f64 * step {
+        return (0.0, 0.0);
+    }
+    let t = s / step;
+    let j = (t.floor() as usize).min(last - 1);
+    let f = t - j as f64;
+    let (a, b) = (table[j], table[j + 1]);
+    (a + f * (b - a), (b - a) / step)
 }

@@ -327,6 +327,29 @@ fn no_refinement_runs_the_grid_only_and_verify_reproduces_it() {
     assert_eq!(code, 0, "verify of a --no-refinement assessment: {so}{se}");
 }
 
+/// The fixture (its first `bridges` bridges, all with `None`) on track R2 with the tightest
+/// solution-check tolerance the bounds allow (1e-4, at which every first refinement moves a
+/// value beyond it), with the shipped rule tables and the overrides that pick the track.
+fn tight_check(
+    bridges: Option<usize>,
+) -> (
+    spancheck::model::Inventory,
+    spancheck::codes::Codes,
+    spancheck::assess::Overrides,
+) {
+    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
+    if let Some(n) = bridges {
+        inv.bridges.truncate(n);
+    }
+    inv.assessment.solution_check_tolerance = 1e-4;
+    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
+    let o = spancheck::assess::Overrides {
+        tracks: Some(vec!["R2".into()]),
+        ..spancheck::assess::Overrides::default()
+    };
+    (inv, codes, o)
+}
+
 /// The solution check's second level (issue 24: "the refined value is used" — and is itself
 /// shown settled): at the tightest tolerance the bounds allow every first refinement moves a
 /// value beyond it, so `assess` refines once more in that direction, records the quarter's
@@ -337,16 +360,9 @@ fn no_refinement_runs_the_grid_only_and_verify_reproduces_it() {
 /// definitions of `docs/results-schema.md`.
 #[test]
 fn the_solution_check_refines_a_moving_value_once_more() {
-    use spancheck::assess::{self, Overrides, Refinement};
-    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
-    inv.bridges.truncate(1);
-    inv.assessment.solution_check_tolerance = 1e-4;
-    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
-    let o = Overrides {
-        speeds_m_per_s: Some((60.0, 60.0, 1.0)),
-        tracks: Some(vec!["R2".into()]),
-        ..Overrides::default()
-    };
+    use spancheck::assess::{self, Refinement};
+    let (inv, codes, mut o) = tight_check(Some(1));
+    o.speeds_m_per_s = Some((60.0, 60.0, 1.0));
     let results = assess::assess(&inv, &codes, &o, &|_, _| {}).unwrap();
     let b = &results.bridges[0];
     assert!(!b.solution_check.is_empty(), "the check ran");
@@ -426,15 +442,9 @@ fn the_solution_check_refines_a_moving_value_once_more() {
 /// labelled `superseded`, never `governing`.
 #[test]
 fn the_governing_number_is_the_checked_one() {
-    use spancheck::assess::{self, Overrides};
+    use spancheck::assess;
     use spancheck::compliance::LimitedBy;
-    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
-    inv.assessment.solution_check_tolerance = 1e-4;
-    let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
-    let o = Overrides {
-        tracks: Some(vec!["R2".into()]),
-        ..Overrides::default()
-    };
+    let (inv, codes, o) = tight_check(None);
     let results = assess::assess(&inv, &codes, &o, &|_, _| {}).unwrap();
     let mut failures = 0;
     for b in &results.bridges {
@@ -444,12 +454,6 @@ fn the_governing_number_is_the_checked_one() {
             .filter(|c| c.case == "governing")
             .collect();
         assert!(governing.len() <= 1, "{}: {governing:?}", b.id);
-        let labels: Vec<String> = b
-            .solution_check
-            .iter()
-            .map(|c| format!("{} {} m/s {} {}", c.case, c.speed_m_per_s, c.track, c.used))
-            .collect();
-        eprintln!("{}: {labels:?}", b.id);
         // Where the value at a checked speed comes from a checked track, it is that check's
         // value used (a later round's row must not put an assessed value back).
         for c in &b.solution_check {
@@ -502,15 +506,9 @@ fn the_governing_number_is_the_checked_one() {
 /// first case stays in the results, labelled `superseded`.
 #[test]
 fn a_refinement_that_moves_the_governing_case_is_followed_by_a_check_of_the_new_one() {
-    use spancheck::assess::{self, Overrides};
+    use spancheck::assess;
     use spancheck::compliance::LimitedBy;
-    let mut inv = spancheck::model::inventory::load(&repo(FIXTURE)).unwrap();
-    inv.bridges.truncate(1);
-    inv.assessment.solution_check_tolerance = 1e-4;
-    let o = Overrides {
-        tracks: Some(vec!["R2".into()]),
-        ..Overrides::default()
-    };
+    let (inv, _, o) = tight_check(Some(1));
     let codes = spancheck::codes::load_dir(&repo("codes")).unwrap();
     let first = assess::assess(&inv, &codes, &o, &|_, _| {}).unwrap();
     let b = &first.bridges[0];
